@@ -1,0 +1,58 @@
+"""The ``cobot`` command line: one program, one sub-command per module.
+
+Each sub-command lives in its own module of this package and exposes
+``register(subparsers)``, which adds its parser and sets ``func`` to a callable taking the
+parsed arguments and returning the exit status.  Exit status: 0 success, 1 the job failed
+(e.g. the final state was not reached), 2 bad input (a user's file or argument).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from knowledge.errors import InputError
+
+# Sub-command modules, in the order ``cobot --help`` lists them.
+COMMANDS: tuple[str, ...] = (
+    "validate",
+    "propose",
+    "states",
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="cobot",
+        description=(
+            "Teach a collaborative robot a human-robot assembly process, by choosing and by "
+            "showing, and run it as a behaviour tree in a simulated UR10 cell."
+        ),
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    for name in COMMANDS:
+        module = importlib.import_module(f"trees.cli.{name}")
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        status = int(args.func(args))
+    except InputError as error:
+        for diagnostic in error.diagnostics:
+            print(diagnostic, file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("cobot: interrupted", file=sys.stderr)
+        return 130
+    return status
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
