@@ -1,0 +1,731 @@
+"""The knowledge model: parts, compounds, agents, capabilities, affordances and the action
+hierarchy, loaded from YAML and validated.
+
+The file format is documented field by field in ``docs/model.md`` (generated from
+:data:`MODEL_SCHEMA` by ``tools/gen_schema_docs.py``), with its JSON Schema in
+``knowledge/schemas/model.schema.json``.  :func:`load_model` accepts the name of an embedded
+model (``heater``) or a path, and raises :class:`~knowledge.errors.ModelError` with every
+problem of the file, each as ``FILE:LINE:COL: CODE: message``.
+
+Semantics in short (the reference page has the details):
+
+- *objects* are part types and compound types; a compound is made by inserting one object
+  onto another (``heater`` onto ``base`` gives ``heater+base``).
+- *atomic* action classes are single motions of one agent on at most one object; *basic*
+  classes are sequences of atomic steps by one agent; *collaborative* classes are sequences of
+  steps by two or more agents in named roles.  What each class does to the process state
+  follows from the fixed meaning of its atomic steps (see :mod:`knowledge.proposals`).
+- *capabilities* say which atomic classes an agent type can perform; *affordances* which
+  atomic classes an object type supports for an agent type.
+- *prerequisites* (``after``) constrain each role's previous action, as unions of
+  alternatives.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from knowledge.errors import Diagnostic, ModelError, UsageError, did_you_mean, one_of
+from knowledge.schema import (
+    INVALID,
+    OBJECT_NAME_RE,
+    Bool,
+    ByKind,
+    Ctx,
+    Field,
+    LDict,
+    ListOf,
+    LStr,
+    MapOf,
+    Name,
+    Number,
+    Record,
+    Text,
+    join,
+)
+from knowledge.yamlio import Mark, YNode, load_file, parse
+
+FORMAT_VERSION = 1
+LEVELS = ("atomic", "basic", "collaborative")
+SELF_ROLE = "self"
+ANY_LOCATION = "any"
+
+# --------------------------------------------------------------------------------------------
+# The schema of a model file
+# --------------------------------------------------------------------------------------------
+
+_object_name = Name("object name", OBJECT_NAME_RE)
+_vec3 = ListOf(Number(), length=3)
+_positive_vec3 = ListOf(Number(minimum=0.0, exclusive_minimum=True, unit="m"), length=3)
+_rgba = ListOf(Number(minimum=0.0, maximum=1.0), length=4)
+_held_by = Record({"held_by": Field(Name("role name"), required=True,
+                                    doc="the role whose agent holds the object when the action starts")},
+                  what="held-by binding")
+
+AGENT = Record({
+    "type": Field(Name("agent type"), required=True, doc="agent type (e.g. `human`, `robot`); capabilities, "
+                  "affordances and roles refer to types, so several robots share theirs"),
+    "doc": Field(Text(), doc="free text"),
+}, what="agent")
+
+LOCATION = Record({
+    "kind": Field(Name("location kind", choices=("surface", "pose")), required=True,
+                  doc="`surface`: objects can lie there; `pose`: a place an agent moves to"),
+    "position": Field(_vec3, doc="position [m] in the cell frame (a layout hint for the simulated cell)"),
+    "doc": Field(Text(), doc="free text"),
+}, what="location")
+
+PART = Record({
+    "size": Field(_positive_vec3, required=True, doc="extents x, y, z [m] of the part's bounding box"),
+    "mass": Field(Number(minimum=0.0, exclusive_minimum=True, unit="kg"), required=True, doc="mass [kg]"),
+    "color": Field(_rgba, doc="RGBA colour in [0, 1] for pictures and the simulator"),
+    "mesh": Field(Text(), doc="mesh file name (STL, millimetres) looked up in the cell's mesh folders"),
+    "doc": Field(Text(), doc="free text"),
+}, what="part type")
+
+COMPOUND = Record({
+    "insert": Field(_object_name, required=True, doc="the object that is put on"),
+    "onto": Field(_object_name, required=True, doc="the object it goes onto"),
+    "offset": Field(_vec3, doc="position [m] of the inserted object's frame in the frame of `onto`"),
+    "doc": Field(Text(), doc="free text"),
+}, what="compound")
+
+STEP = Record({
+    "by": Field(Name("role name"), doc="the role performing the step (basic actions: `self`, the default)"),
+    "do": Field(Name("atomic action name"), required=True, doc="the atomic action class of the step"),
+    "part": Field(Name("parameter", choices=("part", "target")), doc="which parameter the step acts on"),
+    "onto": Field(Name("parameter", choices=("part", "target")), doc="`insert` steps: the object it goes onto"),
+    "at": Field(Name("location or parameter"), doc="`place`/`move_to` steps: `target` or a location name"),
+    "from": Field(Name("role name"), doc="`receive` steps: the role handing the object over"),
+}, what="step")
+
+_after_alternative = MapOf(ListOf(Name("action or group name"), min_len=1), key=Name("role name"), min_len=1)
+
+ACTION = Record({
+    "level": Field(Name("level", choices=LEVELS), required=True, doc="the hierarchy level"),
+    "doc": Field(Text(), doc="free text"),
+    "acts_on": Field(Name("acts_on", choices=("part",)), doc="atomic: `part` if the action acts on one object"),
+    "target": Field(ByKind({"scalar": Name("target kind", choices=("object", "location", "pose", "part")),
+                            "map": _held_by}, what="a target kind or a held-by binding"),
+                    doc="atomic: `part`, `location` or `pose`; basic/collaborative: the target parameter, "
+                        "`object`, `location` or `{held_by: ROLE}`"),
+    "step_only": Field(Bool(), doc="atomic: only a step of other actions, never a candidate on its own"),
+    "roles": Field(MapOf(Name("agent type"), key=Name("role name"), min_len=2),
+                   doc="collaborative: role name -> agent type"),
+    "part": Field(_held_by, doc="basic/collaborative: bind the `part` parameter to what a role holds "
+                               "(default: a free choice of object lying on a surface)"),
+    "after": Field(ByKind({"seq": ListOf(ByKind({"scalar": Name("action or group name"),
+                                                 "map": _after_alternative}, what="a name or a role mapping"),
+                                         min_len=1),
+                           "map": _after_alternative}, what="a list of names or a role mapping"),
+                   doc="prerequisites on previous actions: basic: a list (union) of action or group names; "
+                       "collaborative: role -> list, or a list of such mappings (union of alternatives)"),
+    "steps": Field(ListOf(STEP, min_len=1), doc="basic/collaborative: the atomic steps in order"),
+}, what="action class")
+
+INITIAL = Record({
+    "objects": Field(MapOf(ListOf(_object_name), key=Name("location name")), required=True,
+                     doc="surface location -> objects lying there"),
+    "last": Field(MapOf(Name("action name"), key=Name("agent name")),
+                  doc="agent -> its previous action (default `idle`)"),
+}, what="initial state")
+
+FINAL = Record({
+    "objects": Field(MapOf(ListOf(_object_name, min_len=1), key=Name("location name")), required=True,
+                     doc="surface location (or `any`) -> objects that must lie there; nothing may be held"),
+}, what="final state")
+
+MODEL_SCHEMA = Record({
+    "kind": Field(Name("file kind", choices=("model",)), required=True, doc="always `model`"),
+    "version": Field(Number(integer=True, minimum=1), required=True, doc=f"format version ({FORMAT_VERSION})"),
+    "name": Field(Name("model name"), required=True, doc="the model's name"),
+    "title": Field(Text(), doc="a one-line title"),
+    "description": Field(Text(), doc="free text"),
+    "agents": Field(MapOf(AGENT, min_len=1), required=True, doc="agent name -> agent"),
+    "locations": Field(MapOf(LOCATION, min_len=1), required=True, doc="location name -> location"),
+    "parts": Field(MapOf(PART, key=_object_name, min_len=1), required=True, doc="part type name -> part type"),
+    "compounds": Field(MapOf(COMPOUND, key=_object_name), doc="compound name -> how it is made"),
+    "capabilities": Field(MapOf(ListOf(Name("atomic action name"), unique=True), key=Name("agent type")),
+                          required=True, doc="agent type -> atomic action classes it can perform"),
+    "affordances": Field(MapOf(MapOf(ListOf(Name("atomic action name"), unique=True), key=Name("agent type")),
+                               key=_object_name),
+                         required=True, doc="object -> agent type -> atomic action classes it supports"),
+    "action_groups": Field(MapOf(ListOf(Name("action name"), min_len=1, unique=True), key=Name("group name")),
+                           doc="group name -> action classes, usable in `after`"),
+    "actions": Field(MapOf(ACTION, min_len=1), required=True, doc="action class name -> action class"),
+    "initial": Field(INITIAL, required=True, doc="the process's initial state"),
+    "final": Field(FINAL, required=True, doc="the process's final state"),
+}, what="model")
+
+# --------------------------------------------------------------------------------------------
+# The model as typed, frozen objects
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Agent:
+    name: str
+    type: str
+
+
+@dataclass(frozen=True)
+class Location:
+    name: str
+    kind: str  #: ``surface`` or ``pose``
+    position: tuple[float, float, float] | None = None  #: [m] in the cell frame
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class PartType:
+    name: str
+    size: tuple[float, float, float]  #: bounding-box extents x, y, z [m]
+    mass: float  #: [kg]
+    color: tuple[float, float, float, float] = (0.6, 0.6, 0.6, 1.0)
+    mesh: str | None = None
+
+
+@dataclass(frozen=True)
+class Compound:
+    name: str
+    insert: str
+    onto: str
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  #: [m] inserted frame in the onto frame
+
+
+@dataclass(frozen=True)
+class AtomicAction:
+    name: str
+    acts_on_part: bool
+    target: str | None  #: ``part``, ``location``, ``pose`` or None
+    step_only: bool = False
+    doc: str = ""
+    level: str = "atomic"
+
+
+@dataclass(frozen=True)
+class Step:
+    role: str
+    do: str
+    part: str | None = None  #: ``part`` or ``target``: the parameter acted on
+    onto: str | None = None  #: insert: ``part`` or ``target``
+    at: str | None = None  #: ``target`` or a location name
+    source: str | None = None  #: receive: the giving role
+
+
+@dataclass(frozen=True)
+class Param:
+    """A parameter of a basic/collaborative class.
+
+    ``kind`` is ``object`` (free choice of an object lying on a surface), ``held`` (the object
+    that role ``held_by`` holds), or ``location`` (a surface location).
+    """
+
+    kind: str
+    held_by: str | None = None
+
+
+@dataclass(frozen=True)
+class CompositeAction:
+    name: str
+    level: str  #: ``basic`` or ``collaborative``
+    roles: tuple[tuple[str, str | None], ...]  #: (role, agent type or None for any)
+    part: Param | None
+    target: Param | None
+    after: tuple[Mapping[str, frozenset[str]], ...]  #: union of alternatives; role -> allowed previous
+    steps: tuple[Step, ...]
+    doc: str = ""
+
+    @property
+    def role_names(self) -> tuple[str, ...]:
+        return tuple(r for r, _ in self.roles)
+
+
+@dataclass(frozen=True)
+class Model:
+    """A validated knowledge model.  Build it with :func:`load_model`."""
+
+    name: str
+    title: str
+    description: str
+    source: str
+    agents: Mapping[str, Agent]
+    locations: Mapping[str, Location]
+    parts: Mapping[str, PartType]
+    compounds: Mapping[str, Compound]
+    capabilities: Mapping[str, frozenset[str]]  #: agent type -> atomic classes
+    affordances: Mapping[str, Mapping[str, frozenset[str]]]  #: object -> agent type -> atomic classes
+    groups: Mapping[str, frozenset[str]]
+    atomic: Mapping[str, AtomicAction]
+    composite: Mapping[str, CompositeAction]
+    initial_objects: tuple[tuple[str, str], ...]  #: (object, surface) in file order
+    initial_last: Mapping[str, str]  #: agent -> previous action
+    final_objects: tuple[tuple[str, str], ...]  #: (object, surface or ``any``)
+    _cache: dict[str, Any] = field(default_factory=dict, compare=False, repr=False, hash=False)
+
+    @cached_property
+    def objects(self) -> tuple[str, ...]:
+        """Every object type: part types, then compounds, in file order."""
+        return tuple(self.parts) + tuple(self.compounds)
+
+    @cached_property
+    def combine(self) -> Mapping[tuple[str, str], str]:
+        """(inserted object, object it goes onto) -> compound."""
+        return {(c.insert, c.onto): c.name for c in self.compounds.values()}
+
+    @cached_property
+    def surfaces(self) -> tuple[str, ...]:
+        return tuple(n for n, loc in self.locations.items() if loc.kind == "surface")
+
+    def components(self, obj: str) -> tuple[str, ...]:
+        """The part types an object is made of, bottom-up (``heater+base`` -> base, heater)."""
+        if obj in self.parts:
+            return (obj,)
+        c = self.compounds[obj]
+        return self.components(c.onto) + self.components(c.insert)
+
+    def action_level(self, name: str) -> str:
+        if name in self.atomic:
+            return "atomic"
+        return self.composite[name].level
+
+    def agent_type(self, agent: str) -> str:
+        return self.agents[agent].type
+
+    def can(self, agent_type: str, atomic: str) -> bool:
+        return atomic in self.capabilities.get(agent_type, frozenset())
+
+    def affords(self, obj: str, agent_type: str, atomic: str) -> bool:
+        return atomic in self.affordances.get(obj, {}).get(agent_type, frozenset())
+
+
+# --------------------------------------------------------------------------------------------
+# Loading
+# --------------------------------------------------------------------------------------------
+
+
+def embedded_models() -> list[str]:
+    """Names of the models that ship inside the package."""
+    folder = resources.files("knowledge") / "models"
+    return sorted(p.name[: -len(".yaml")] for p in folder.iterdir() if p.name.endswith(".yaml"))
+
+
+def model_path(name_or_path: str | os.PathLike[str]) -> Path:
+    """Resolve an embedded model name or a path; raise :class:`UsageError` if neither."""
+    text = str(name_or_path)
+    path = Path(text)
+    if path.suffix in (".yaml", ".yml") or os.sep in text or path.exists():
+        return path
+    if text in embedded_models():
+        return Path(str(resources.files("knowledge") / "models" / f"{text}.yaml"))
+    names = embedded_models()
+    raise UsageError([Diagnostic(
+        text, 0, 0, "unknown-model",
+        f"no embedded model named '{text}' and no such file; embedded models: {one_of(names)}"
+        + did_you_mean(text, names),
+    )])
+
+
+def load_model(name_or_path: str | os.PathLike[str]) -> Model:
+    """Load and validate a model by embedded name or path."""
+    path = model_path(name_or_path)
+    root, diagnostics, display = load_file(path)
+    return _build(root, diagnostics, display)
+
+
+def load_model_text(text: str, display: str = "<model>") -> Model:
+    """Load and validate a model from YAML text (``display`` names it in messages)."""
+    root, diagnostics = parse(text, display)
+    return _build(root, diagnostics, display)
+
+
+def _build(root: YNode | None, diagnostics: list[Diagnostic], display: str) -> Model:
+    if root is None:
+        raise ModelError(diagnostics)
+    ctx = Ctx(display, list(diagnostics))
+    if root.kind == "map":
+        kind = root.get("kind")
+        if kind is not None and kind.kind == "scalar" and kind.raw not in ("model",) and kind.raw:
+            ctx.error(kind.mark, "wrong-kind", "kind",
+                      f"this is a '{kind.raw}' file, not a model; `cobot validate` checks any kind")
+            raise ModelError(ctx.diagnostics)
+    doc = MODEL_SCHEMA.check(root, "", ctx)
+    if doc is INVALID or ctx.diagnostics:
+        raise ModelError(ctx.diagnostics)
+    if doc["version"] != FORMAT_VERSION:
+        ctx.error(root.get("version").mark if root.get("version") else root.mark, "bad-version", "version",
+                  f"format version {doc['version']} is not supported; this program reads version {FORMAT_VERSION}")
+        raise ModelError(ctx.diagnostics)
+    model = _Semantics(doc, ctx).build()
+    if ctx.diagnostics or model is None:
+        raise ModelError(ctx.diagnostics)
+    return model
+
+
+class _Semantics:
+    """Cross-reference checks on a schema-valid document, then the typed :class:`Model`."""
+
+    def __init__(self, doc: LDict, ctx: Ctx):
+        self.doc = doc
+        self.ctx = ctx
+
+    # -- helpers ---------------------------------------------------------------------------
+
+    def ref(self, name: LStr, known: Iterable[str], what: str, hint: str = "") -> bool:
+        known = list(known)
+        if name in known:
+            return True
+        self.ctx.error(name.mark, "dangling-reference", name.path,
+                       f"no {what} named '{name}'; expected one of {one_of(known)}"
+                       + did_you_mean(name, known) + hint)
+        return False
+
+    def key_mark(self, mapping: LDict, key: str) -> Mark:
+        return mapping.key_marks.get(key, mapping.mark)
+
+    def inconsistent(self, mark: Mark, path: str, message: str) -> None:
+        self.ctx.error(mark, "inconsistent", path, message)
+
+    # -- the checks --------------------------------------------------------------------------
+
+    def build(self) -> Model | None:
+        d = self.doc
+        agents: LDict = d["agents"]
+        locations: LDict = d["locations"]
+        parts: LDict = d["parts"]
+        compounds: LDict = d.get("compounds") or _empty(d, "compounds")
+        actions: LDict = d["actions"]
+        groups: LDict = d.get("action_groups") or _empty(d, "action_groups")
+        agent_types = sorted({a["type"] for a in agents.values()})
+
+        # Names shared across namespaces.
+        for name in compounds:
+            if name in parts:
+                self.ctx.error(self.key_mark(compounds, name), "duplicate-name", join("compounds", name),
+                               f"'{name}' is already a part type (line {self.key_mark(parts, name).line})")
+        objects = list(parts) + [c for c in compounds if c not in parts]
+        for name in locations:
+            if name in objects or name == ANY_LOCATION:
+                self.ctx.error(self.key_mark(locations, name), "duplicate-name", join("locations", name),
+                               f"'{name}' is already {'reserved' if name == ANY_LOCATION else 'an object name'}")
+        for name in groups:
+            if name in actions:
+                self.ctx.error(self.key_mark(groups, name), "duplicate-name", join("action_groups", name),
+                               f"'{name}' is already an action class (line {self.key_mark(actions, name).line})")
+        for name in agents:
+            if "+" in name:
+                pass  # excluded by the name pattern; kept for clarity
+
+        # Compounds: references, one compound per pair, no cycles.
+        pairs: dict[tuple[str, str], str] = {}
+        for name, comp in compounds.items():
+            ok = self.ref(comp["insert"], objects, "object") & self.ref(comp["onto"], objects, "object")
+            if not ok:
+                continue
+            if comp["insert"] == name or comp["onto"] == name:
+                self.ctx.error(self.key_mark(compounds, name), "compound-cycle", join("compounds", name),
+                               f"'{name}' is made from itself")
+                continue
+            pair = (str(comp["insert"]), str(comp["onto"]))
+            if pair in pairs:
+                self.ctx.error(comp["insert"].mark, "duplicate-name", comp.path,
+                               f"'{pair[0]}' onto '{pair[1]}' already makes '{pairs[pair]}'; "
+                               "one pair can make only one compound")
+            pairs[pair] = name
+        self._check_cycles(compounds)
+
+        # Action classes.
+        atomic_names = [n for n, a in actions.items() if a["level"] == "atomic"]
+        for name, act in actions.items():
+            self._check_action(name, act, actions, groups, atomic_names, agent_types, locations)
+
+        # Groups.
+        for gname, members in groups.items():
+            for m in members:
+                self.ref(m, actions, "action class")
+
+        # Capabilities and affordances.
+        caps: LDict = d["capabilities"]
+        for t, names in caps.items():
+            self.ref(LStr(t, self.key_mark(caps, t), join("capabilities", t)), agent_types, "agent type",
+                     " (capabilities are keyed by agent type)")
+            for n in names:
+                if self.ref(n, actions, "action class") and n not in atomic_names:
+                    self.inconsistent(n.mark, n.path, f"'{n}' is a {actions[n]['level']} action; capabilities "
+                                      "list atomic action classes (basic and collaborative ones follow from their steps)")
+        affs: LDict = d["affordances"]
+        for obj, per_type in affs.items():
+            self.ref(LStr(obj, self.key_mark(affs, obj), join("affordances", obj)), objects, "object")
+            for t, names in per_type.items():
+                self.ref(LStr(t, self.key_mark(per_type, t), join(join("affordances", obj), t)), agent_types,
+                         "agent type")
+                for n in names:
+                    if not self.ref(n, actions, "action class"):
+                        continue
+                    if actions[n]["level"] != "atomic" or actions[n].get("acts_on") != "part":
+                        self.inconsistent(n.mark, n.path, f"'{n}' is not an atomic action that acts on a part; "
+                                          "affordances list those")
+
+        # Initial and final states.
+        init: LDict = d["initial"]
+        for loc, objs in init["objects"].items():
+            lname = LStr(loc, self.key_mark(init["objects"], loc), join("initial.objects", loc))
+            if self.ref(lname, locations, "location") and locations[loc]["kind"] != "surface":
+                self.inconsistent(lname.mark, lname.path, f"'{loc}' is a pose; objects lie on surfaces")
+            for o in objs:
+                self.ref(o, objects, "object")
+        last = init.get("last") or {}
+        for agent, prev in last.items():
+            self.ref(LStr(agent, self.key_mark(last, agent), join("initial.last", agent)), agents, "agent")
+            self.ref(prev, actions, "action class")
+        if any(a not in last for a in agents) and "idle" not in actions:
+            self.ctx.error(init.mark, "missing-key", "initial.last",
+                           "agents not listed here start after 'idle', but there is no action class 'idle'")
+        fin: LDict = d["final"]
+        for loc, objs in fin["objects"].items():
+            lname = LStr(loc, self.key_mark(fin["objects"], loc), join("final.objects", loc))
+            if loc != ANY_LOCATION and self.ref(lname, list(locations) + [ANY_LOCATION], "location") \
+                    and locations[loc]["kind"] != "surface":
+                self.inconsistent(lname.mark, lname.path, f"'{loc}' is a pose; objects lie on surfaces")
+            for o in objs:
+                self.ref(o, objects, "object")
+
+        if self.ctx.diagnostics:
+            return None
+        return self._typed(agents, locations, parts, compounds, caps, affs, groups, actions, init, fin)
+
+    def _check_cycles(self, compounds: LDict) -> None:
+        state: dict[str, int] = {}
+
+        def visit(name: str, stack: list[str]) -> None:
+            if name not in compounds:
+                return
+            if state.get(name) == 2:
+                return
+            if state.get(name) == 1:
+                cycle = stack[stack.index(name):] + [name]
+                self.ctx.error(self.key_mark(compounds, name), "compound-cycle", join("compounds", name),
+                               "compounds are made from each other in a cycle: " + " -> ".join(cycle))
+                return
+            state[name] = 1
+            comp = compounds[name]
+            for child in (comp["insert"], comp["onto"]):
+                if child != name:
+                    visit(str(child), stack + [name])
+            state[name] = 2
+
+        for name in compounds:
+            visit(name, [])
+
+    def _check_action(self, name: str, act: LDict, actions: LDict, groups: LDict, atomic_names: list[str],
+                      agent_types: list[str], locations: LDict) -> None:
+        path = join("actions", name)
+        level = act["level"]
+        if level == "atomic":
+            for key in ("roles", "part", "after", "steps"):
+                if key in act:
+                    self.inconsistent(self.key_mark(act, key), join(path, key),
+                                      f"'{key}' belongs to basic and collaborative actions, not atomic ones")
+            target = act.get("target")
+            if target is not None and (not isinstance(target, str) or target not in ("part", "location", "pose")):
+                self.inconsistent(self.key_mark(act, "target"), join(path, "target"),
+                                  "an atomic action's target is `part`, `location` or `pose`")
+            return
+        for key in ("acts_on", "step_only"):
+            if key in act:
+                self.inconsistent(self.key_mark(act, key), join(path, key), f"'{key}' belongs to atomic actions")
+        if "steps" not in act:
+            self.ctx.error(act.mark, "missing-key", join(path, "steps"), f"a {level} action needs `steps`")
+            return
+        if level == "basic":
+            if "roles" in act:
+                self.inconsistent(self.key_mark(act, "roles"), join(path, "roles"),
+                                  "a basic action has one agent (role `self`); roles belong to collaborative actions")
+            roles = {SELF_ROLE: None}
+        else:
+            if "roles" not in act:
+                self.ctx.error(act.mark, "missing-key", join(path, "roles"),
+                               "a collaborative action needs `roles` (role name -> agent type)")
+                return
+            roles = dict(act["roles"])
+            for r, t in act["roles"].items():
+                self.ref(t, agent_types, "agent type")
+        role_names = list(roles)
+        target = act.get("target")
+        if isinstance(target, str) and target not in ("object", "location"):
+            self.inconsistent(self.key_mark(act, "target"), join(path, "target"),
+                              f"a {level} action's target is `object`, `location` or {{held_by: ROLE}}")
+        for key in ("part", "target"):
+            binding = act.get(key)
+            if isinstance(binding, dict):
+                self.ref(binding["held_by"], role_names, "role", f" of action '{name}'")
+        # Prerequisites.
+        after = act.get("after")
+        if after is not None:
+            alternatives = after if isinstance(after, list) else [after]
+            names_form = all(isinstance(a, str) for a in alternatives)
+            maps_form = all(isinstance(a, dict) for a in alternatives)
+            if not (names_form or maps_form):
+                self.inconsistent(self.key_mark(act, "after"), join(path, "after"),
+                                  "write `after` either as a list of names or as role mappings, not both")
+            elif names_form and level != "basic":
+                self.inconsistent(self.key_mark(act, "after"), join(path, "after"),
+                                  "a collaborative action's prerequisites name the role: {ROLE: [actions]}")
+            else:
+                for alt in alternatives:
+                    if isinstance(alt, str):
+                        self.ref(alt, list(actions) + list(groups), "action class or group")
+                        continue
+                    for role, names in alt.items():
+                        self.ref(LStr(role, self.key_mark(alt, role), join(join(path, "after"), role)),
+                                 role_names, "role", f" of action '{name}'")
+                        for n in names:
+                            self.ref(n, list(actions) + list(groups), "action class or group")
+        # Steps.
+        used_roles = set()
+        uses = set()
+        for i, step in enumerate(act["steps"]):
+            spath = join(join(path, "steps"), i)
+            role = step.get("by", LStr(SELF_ROLE, step.mark, join(spath, "by")))
+            if not self.ref(role, role_names, "role", f" of action '{name}'"):
+                continue
+            used_roles.add(str(role))
+            do = step["do"]
+            if not self.ref(do, atomic_names, "atomic action class",
+                            " (steps are atomic actions)" if do in actions else ""):
+                continue
+            atom = actions[do]
+            acts = atom.get("acts_on") == "part"
+            atarget = atom.get("target")
+            if acts and "part" not in step:
+                self.inconsistent(step.mark, spath, f"a '{do}' step acts on a part: give `part: part` or `part: target`")
+            if not acts and "part" in step:
+                self.inconsistent(self.key_mark(step, "part"), join(spath, "part"), f"'{do}' does not act on a part")
+            if "part" in step:
+                uses.add(str(step["part"]))
+            wants_onto = atarget == "part"
+            wants_at = atarget in ("location", "pose")
+            if wants_onto != ("onto" in step):
+                self.inconsistent(step.mark, spath, f"a '{do}' step " + ("needs `onto`" if wants_onto else "takes no `onto`"))
+            elif "onto" in step:
+                uses.add(str(step["onto"]))
+                if step["onto"] == step.get("part"):
+                    self.inconsistent(self.key_mark(step, "onto"), join(spath, "onto"), "a part cannot go onto itself")
+            if wants_at != ("at" in step):
+                self.inconsistent(step.mark, spath, f"a '{do}' step " + ("needs `at`" if wants_at else "takes no `at`"))
+            elif "at" in step:
+                at = step["at"]
+                if at == "target":
+                    uses.add("target")
+                    if not (isinstance(target, str) and target == "location"):
+                        self.inconsistent(self.key_mark(step, "at"), join(spath, "at"),
+                                          f"`at: target` needs the action's target to be `location`")
+                elif self.ref(at, locations, "location", " (or `target`)"):
+                    kind = locations[at]["kind"]
+                    if kind != ("surface" if atarget == "location" else "pose"):
+                        self.inconsistent(self.key_mark(step, "at"), join(spath, "at"),
+                                          f"'{do}' goes to a {'surface' if atarget == 'location' else 'pose'}; "
+                                          f"'{at}' is a {kind}")
+            if do == "receive" or "from" in step:
+                if "from" not in step:
+                    self.inconsistent(step.mark, spath, "a 'receive' step needs `from: ROLE`")
+                elif self.ref(step["from"], role_names, "role", f" of action '{name}'") and step["from"] == role:
+                    self.inconsistent(self.key_mark(step, "from"), join(spath, "from"), "a role cannot receive from itself")
+        if "target" in uses and target is None:
+            self.inconsistent(act.mark, path, "the steps use `target` but the action declares no `target`")
+        if target is not None and "target" not in uses:
+            self.inconsistent(self.key_mark(act, "target"), join(path, "target"), "no step uses the target")
+        if "part" not in uses:
+            self.inconsistent(act.mark, path, "no step acts on `part`")
+        if level == "collaborative" and len(used_roles) < 2:
+            self.inconsistent(act.mark, path, "a collaborative action needs steps by two or more roles")
+
+    def _typed(self, agents: LDict, locations: LDict, parts: LDict, compounds: LDict, caps: LDict, affs: LDict,
+               groups: LDict, actions: LDict, init: LDict, fin: LDict) -> Model:
+        group_sets = {g: frozenset(str(m) for m in members) for g, members in groups.items()}
+
+        def expand(names: Iterable[str]) -> frozenset[str]:
+            out: set[str] = set()
+            for n in names:
+                out |= group_sets.get(n, {n})
+            return frozenset(out)
+
+        atomic: dict[str, AtomicAction] = {}
+        composite: dict[str, CompositeAction] = {}
+        for name, act in actions.items():
+            if act["level"] == "atomic":
+                atomic[name] = AtomicAction(name, act.get("acts_on") == "part", act.get("target"),
+                                            bool(act.get("step_only", False)), act.get("doc", ""))
+                continue
+            if act["level"] == "basic":
+                roles: tuple[tuple[str, str | None], ...] = ((SELF_ROLE, None),)
+            else:
+                roles = tuple((str(r), str(t)) for r, t in act["roles"].items())
+            part_b = act.get("part")
+            part = Param("held", str(part_b["held_by"])) if isinstance(part_b, dict) else Param("object")
+            tgt_b = act.get("target")
+            if isinstance(tgt_b, dict):
+                target: Param | None = Param("held", str(tgt_b["held_by"]))
+            elif tgt_b is None:
+                target = None
+            else:
+                target = Param(str(tgt_b))
+            after_b = act.get("after")
+            if after_b is None:
+                after: tuple[Mapping[str, frozenset[str]], ...] = ()
+            elif isinstance(after_b, list) and all(isinstance(a, str) for a in after_b):
+                after = ({SELF_ROLE: expand(after_b)},)
+            else:
+                alts = after_b if isinstance(after_b, list) else [after_b]
+                after = tuple({str(r): expand(ns) for r, ns in alt.items()} for alt in alts)
+            steps = tuple(
+                Step(str(s.get("by", SELF_ROLE)), str(s["do"]), _opt(s.get("part")), _opt(s.get("onto")),
+                     _opt(s.get("at")), _opt(s.get("from")))
+                for s in act["steps"]
+            )
+            composite[name] = CompositeAction(name, act["level"], roles, part, target, after, steps,
+                                              act.get("doc", ""))
+        return Model(
+            name=str(self.doc["name"]),
+            title=self.doc.get("title", ""),
+            description=self.doc.get("description", ""),
+            source=self.ctx.file,
+            agents={n: Agent(n, str(a["type"])) for n, a in agents.items()},
+            locations={n: Location(n, str(loc["kind"]), _tuple(loc.get("position")), loc.get("doc", ""))
+                       for n, loc in locations.items()},
+            parts={n: PartType(n, _tuple(p["size"]), p["mass"], _tuple(p.get("color")) or (0.6, 0.6, 0.6, 1.0),
+                               p.get("mesh")) for n, p in parts.items()},
+            compounds={n: Compound(n, str(c["insert"]), str(c["onto"]),
+                                   _tuple(c.get("offset")) or (0.0, 0.0, 0.0)) for n, c in compounds.items()},
+            capabilities={str(t): frozenset(str(x) for x in names) for t, names in caps.items()},
+            affordances={str(o): {str(t): frozenset(str(x) for x in ns) for t, ns in per.items()}
+                         for o, per in affs.items()},
+            groups=group_sets,
+            atomic=atomic,
+            composite=composite,
+            initial_objects=tuple((str(o), str(loc)) for loc, objs in init["objects"].items() for o in objs),
+            initial_last={a: str((init.get("last") or {}).get(a, "idle")) for a in agents},
+            final_objects=tuple((str(o), str(loc)) for loc, objs in fin["objects"].items() for o in objs),
+        )
+
+
+def _empty(doc: LDict, key: str) -> LDict:
+    out = LDict()
+    out.mark = doc.mark
+    out.path = key
+    out.key_marks = {}
+    return out
+
+
+def _opt(value: Any) -> str | None:
+    return None if value is None else str(value)
+
+
+def _tuple(value: Any) -> Any:
+    return None if value is None else tuple(float(v) for v in value)
