@@ -1,0 +1,122 @@
+"""Online re-timing of a verified trajectory: slow down, stop smoothly and resume.
+
+A *speed scale* in [0, 1] (1 = as planned, 0 = stop) comes from the safety monitors every
+control period. The executor does not leave the planned path: it advances the trajectory's own
+time ``tau`` at a rate ``sigma = dtau/dt``. ruckig (one degree of freedom, velocity interface)
+re-plans ``sigma`` every period towards the scale with bounded ``dsigma/dt`` and jerk, so slowing
+down, stopping and resuming are smooth. On top, ``dsigma/dt`` is clamped each period so that the
+joint accelerations ``q''(tau) sigma^2 + q'(tau) dsigma/dt`` stay within the limits (``sigma``
+<= 1 keeps the velocities and the TCP speed at or below the verified ones).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import ruckig
+from numpy.typing import NDArray
+
+from skills.motion.robot import PLAN_LIMIT_FRACTION, Limits
+from skills.motion.trajectory import Trajectory
+
+#: Largest rate of change of the time scale [1/s]: full speed to stop in about 0.3 s.
+SCALE_RATE_LIMIT = 4.0
+#: Largest second derivative of the time scale [1/s^2].
+SCALE_JERK_LIMIT = 40.0
+
+
+@dataclass(frozen=True)
+class ScaledSample:
+    """The command for one control period.
+
+    Attributes:
+        tau_s: trajectory time reached [s].
+        sigma: current time-scale rate dtau/dt (1 = as planned).
+        q: commanded positions [rad]; dq [rad/s]; ddq [rad/s^2].
+        done: the end of the trajectory has been reached.
+    """
+
+    tau_s: float
+    sigma: float
+    q: NDArray[np.float64]
+    dq: NDArray[np.float64]
+    ddq: NDArray[np.float64]
+    done: bool
+
+
+class TimeScaler:
+    """Plays a trajectory at a varying speed scale without leaving its path.
+
+    Args:
+        traj: a verified trajectory.
+        limits: the limits the commands must respect (acceleration is enforced here).
+        period_s: control period [s].
+    """
+
+    def __init__(self, traj: Trajectory, limits: Limits, period_s: float) -> None:
+        self.traj = traj
+        self.period_s = period_s
+        self.a_max = np.array(limits.acceleration) * PLAN_LIMIT_FRACTION
+        self.tau = 0.0
+        self.sigma = 1.0
+        self.dsigma = 0.0
+        self._otg = ruckig.Ruckig(1, period_s)
+        self._inp = ruckig.InputParameter(1)
+        self._inp.control_interface = ruckig.ControlInterface.Velocity
+        self._inp.max_velocity = [1.0]
+        self._inp.max_acceleration = [SCALE_RATE_LIMIT]
+        self._inp.max_jerk = [SCALE_JERK_LIMIT]
+        self._out = ruckig.OutputParameter(1)
+
+    def _dsigma_bounds(self, tau: float, sigma: float) -> tuple[float, float]:
+        """Range of dsigma/dt keeping |q'' sigma^2 + q' dsigma| <= a_max at ``tau``."""
+        q, dq, ddq = self.traj.evaluate(np.array([tau]))
+        qp = dq[0]  # dq/dtau [rad/s] at sigma = 1
+        qpp = ddq[0]
+        lo, hi = -np.inf, np.inf
+        base = qpp * sigma * sigma
+        for j in range(qp.shape[0]):
+            if abs(qp[j]) < 1e-9:
+                continue
+            a = (-self.a_max[j] - base[j]) / qp[j]
+            b = (self.a_max[j] - base[j]) / qp[j]
+            lo = max(lo, min(a, b))
+            hi = min(hi, max(a, b))
+        return lo, hi
+
+    def step(self, scale: float) -> ScaledSample:
+        """Advance one control period towards ``scale`` in [0, 1] and return the command."""
+        target = float(np.clip(scale, 0.0, 1.0))
+        inp = self._inp
+        inp.current_position = [self.tau]
+        inp.current_velocity = [self.sigma]
+        inp.current_acceleration = [self.dsigma]
+        inp.target_velocity = [target]
+        inp.target_acceleration = [0.0]
+        self._otg.update(inp, self._out)
+        sigma_new = float(np.clip(self._out.new_velocity[0], 0.0, 1.0))
+        dsigma = (sigma_new - self.sigma) / self.period_s
+        lo, hi = self._dsigma_bounds(self.tau, self.sigma)
+        if lo <= hi:
+            dsigma = float(np.clip(dsigma, min(lo, 0.0), max(hi, 0.0)))
+        else:
+            dsigma = 0.0
+        sigma_new = float(np.clip(self.sigma + dsigma * self.period_s, 0.0, 1.0))
+        tau_new = min(self.tau + 0.5 * (self.sigma + sigma_new) * self.period_s, self.traj.duration_s)
+        if sigma_new >= 1.0 - 1e-12 and self.sigma >= 1.0 - 1e-12:
+            # Unscaled: land on the planned sample grid exactly.
+            tau_new = min(self.tau + self.period_s, self.traj.duration_s)
+        self.dsigma = (sigma_new - self.sigma) / self.period_s
+        self.sigma = sigma_new
+        self.tau = tau_new
+        q, dq, ddq = self.traj.evaluate(np.array([tau_new]))
+        done = tau_new >= self.traj.duration_s - 1e-12
+        return ScaledSample(
+            tau_s=tau_new,
+            sigma=self.sigma,
+            q=q[0],
+            dq=dq[0] * self.sigma,
+            ddq=ddq[0] * self.sigma**2 + dq[0] * self.dsigma,
+            done=done,
+        )

@@ -1,0 +1,267 @@
+"""Trajectory planning: ruckig for point-to-point moves, toppra for multi-waypoint joint paths.
+
+Both plan at ``PLAN_LIMIT_FRACTION`` (0.99) of the limits, respect the TCP speed limit and
+return only trajectories that :func:`skills.motion.verify.verify` accepted at 1.0.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import ruckig
+import toppra
+import toppra.algorithm
+import toppra.constraint
+from numpy.typing import NDArray
+
+from skills.motion.errors import InvalidInputError, PlanningError
+from skills.motion.kinematics import Kinematics
+from skills.motion.robot import PLAN_LIMIT_FRACTION, Limits
+from skills.motion.trajectory import Trajectory, sample_times
+from skills.motion.validation import as_matrix, as_vector
+from skills.motion.verify import verify
+
+#: ruckig: at most this many duration stretches to bring the TCP speed under its limit.
+TOOL_SPEED_ITERATIONS = 12
+#: ruckig: floor of a stretched joint speed limit [rad/s] (ruckig needs > 0).
+MIN_VELOCITY_LIMIT = 1e-3
+#: toppra: grid points per unit of normalised path length, and the minimum.
+TOPPRA_GRIDPOINTS = 200
+#: Waypoints closer than this in every joint are merged [rad].
+WAYPOINT_MERGE_RAD = 1e-6
+
+_OK = (ruckig.Result.Working, ruckig.Result.Finished)
+
+
+def _check_in_limits(field: str, q: NDArray[np.float64], limits: Limits) -> None:
+    lo = np.array(limits.position_min)
+    hi = np.array(limits.position_max)
+    bad = np.flatnonzero((q < lo) | (q > hi))
+    if bad.size:
+        j = int(bad[0])
+        raise InvalidInputError(f"{field}[{j}]", f"{q[j]:.6g} rad", f"within [{lo[j]:.6g}, {hi[j]:.6g}] rad")
+
+
+# --------------------------------------------------------------------------- ruckig
+def _ruckig_evaluator(traj: ruckig.Trajectory, dof: int):  # noqa: ANN202
+    """A vectorised evaluator of a ruckig trajectory built from its jerk profiles."""
+    segments = []
+    for d in range(dof):
+        prof = traj.profiles[0][d]
+        segs: list[tuple[float, float, float, float, float]] = []  # t0, p0, v0, a0, j
+        t0 = 0.0
+        brake = prof.brake
+        if brake.duration > 0.0:
+            for k in range(len(brake.t)):
+                if brake.t[k] > 0.0:
+                    segs.append((t0, brake.p[k], brake.v[k], brake.a[k], brake.j[k]))
+                    t0 += brake.t[k]
+        for k in range(7):
+            if prof.t[k] > 0.0:
+                segs.append((t0, prof.p[k], prof.v[k], prof.a[k], prof.j[k]))
+                t0 += prof.t[k]
+        segs.append((t0, prof.p[7], prof.v[7], prof.a[7], 0.0))
+        segments.append(np.array(segs))
+
+    def evaluate(ts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        ts = np.asarray(ts, dtype=float)
+        q = np.empty((ts.shape[0], dof))
+        dq = np.empty_like(q)
+        ddq = np.empty_like(q)
+        for d, seg in enumerate(segments):
+            idx = np.clip(np.searchsorted(seg[:, 0], ts, side="right") - 1, 0, seg.shape[0] - 1)
+            s = seg[idx]
+            t = ts - s[:, 0]
+            p0, v0, a0, j = s[:, 1], s[:, 2], s[:, 3], s[:, 4]
+            last = idx == seg.shape[0] - 1
+            t = np.where(last, 0.0, t)  # hold the final state after the end
+            q[:, d] = p0 + t * (v0 + t * (a0 / 2.0 + t * j / 6.0))
+            dq[:, d] = v0 + t * (a0 + t * j / 2.0)
+            ddq[:, d] = a0 + t * j
+        return q, dq, ddq
+
+    return evaluate
+
+
+def plan_point_to_point(
+    q_start: NDArray[np.float64] | tuple[float, ...],
+    q_goal: NDArray[np.float64] | tuple[float, ...],
+    limits: Limits,
+    kin: Kinematics,
+    dq_start: NDArray[np.float64] | tuple[float, ...] | None = None,
+    ddq_start: NDArray[np.float64] | tuple[float, ...] | None = None,
+) -> Trajectory:
+    """Time-optimal jerk-limited move from a state to a goal at rest (ruckig), verified.
+
+    The kinematic limits are planned at 0.99; if the TCP speed exceeds 0.99 of
+    ``limits.tool_speed`` the duration is stretched (``minimum_duration``) until it passes.
+
+    Args:
+        q_start: start positions [rad]; dq_start [rad/s] and ddq_start [rad/s^2] default to 0.
+        q_goal: goal positions [rad], reached at rest.
+
+    Raises:
+        InvalidInputError: malformed input (field named) or a goal outside the position limits.
+        PlanningError: ruckig found no trajectory.
+        LimitViolationError: the sampled trajectory exceeds a limit (never returned).
+    """
+    n = limits.dof
+    q0 = as_vector("q_start", q_start, n)
+    q1 = as_vector("q_goal", q_goal, n)
+    v0 = np.zeros(n) if dq_start is None else as_vector("dq_start", dq_start, n)
+    a0 = np.zeros(n) if ddq_start is None else as_vector("ddq_start", ddq_start, n)
+    _check_in_limits("q_start", q0, limits)
+    _check_in_limits("q_goal", q1, limits)
+    plan = limits.scaled(PLAN_LIMIT_FRACTION)
+    t_wall = time.perf_counter()
+    otg = ruckig.Ruckig(n)
+    inp = ruckig.InputParameter(n)
+    inp.current_position = q0.tolist()
+    inp.current_velocity = v0.tolist()
+    inp.current_acceleration = a0.tolist()
+    inp.target_position = q1.tolist()
+    inp.max_velocity = list(plan.velocity)
+    inp.max_acceleration = list(plan.acceleration)
+    inp.max_jerk = list(plan.jerk)
+    inp.synchronization = ruckig.Synchronization.Phase
+    rtraj = ruckig.Trajectory(n)
+    evaluate = None
+    duration = 0.0
+    for _ in range(TOOL_SPEED_ITERATIONS):
+        result = otg.calculate(inp, rtraj)
+        if result not in _OK:
+            raise PlanningError("ruckig", str(result))
+        duration = float(rtraj.duration)
+        evaluate = _ruckig_evaluator(rtraj, n)
+        ts = sample_times(duration)
+        qs, dqs, _ = evaluate(ts)
+        peak = float(np.linalg.norm(kin.tcp_velocities(qs, dqs), axis=1).max())
+        if peak <= plan.tool_speed:
+            break
+        # Too fast at the tool: lower each joint's speed limit to its own peak speed times the
+        # excess ratio. With phase synchronisation the TCP speed scales with the joint speeds,
+        # and the accelerations stay time-optimal under the reduced speed.
+        factor = plan.tool_speed / peak * 0.998
+        peak_dq = np.abs(dqs).max(axis=0)
+        inp.max_velocity = np.maximum(
+            np.minimum(np.array(inp.max_velocity), peak_dq) * factor, MIN_VELOCITY_LIMIT
+        ).tolist()
+    assert evaluate is not None
+    extrema = tuple((float(e.min), float(e.max)) for e in rtraj.position_extrema)
+    planning = time.perf_counter() - t_wall
+    traj = Trajectory.from_evaluator("ruckig", duration, evaluate, planning, extrema)
+    verify(traj, limits, kin)
+    return traj
+
+
+def time_optimal_duration(
+    q_start: NDArray[np.float64] | tuple[float, ...],
+    q_goal: NDArray[np.float64] | tuple[float, ...],
+    limits: Limits,
+) -> float:
+    """ruckig's time-optimal duration [s] between two rest states at 1.0 of the joint limits,
+    ignoring the tool speed: the lower bound for benchmarks."""
+    n = limits.dof
+    otg = ruckig.Ruckig(n)
+    inp = ruckig.InputParameter(n)
+    inp.current_position = as_vector("q_start", q_start, n).tolist()
+    inp.target_position = as_vector("q_goal", q_goal, n).tolist()
+    inp.max_velocity = list(limits.velocity)
+    inp.max_acceleration = list(limits.acceleration)
+    inp.max_jerk = list(limits.jerk)
+    rtraj = ruckig.Trajectory(n)
+    if otg.calculate(inp, rtraj) not in _OK:
+        raise PlanningError("ruckig", "no time-optimal trajectory")
+    return float(rtraj.duration)
+
+
+# --------------------------------------------------------------------------- toppra
+class ToolSpeedConstraint(toppra.constraint.LinearConstraint):
+    """toppra constraint |J(q(s)) q'(s)| * sdot <= v_max: a bound on sdot^2 per grid point."""
+
+    def __init__(self, kin: Kinematics, tool_speed_mps: float) -> None:
+        super().__init__()
+        self.kin = kin
+        self.dof = kin.dof
+        self.tool_speed_mps = tool_speed_mps
+        self._format_string = f"    Tool speed limit: {tool_speed_mps} m/s\n"
+
+    def compute_constraint_params(self, path, gridpoints):  # noqa: ANN001, ANN201
+        qs = path(gridpoints)
+        dqs = path(gridpoints, 1)
+        per_sdot = np.linalg.norm(self.kin.tcp_velocities(qs, dqs), axis=1)
+        ub = (self.tool_speed_mps / np.maximum(per_sdot, 1e-12)) ** 2
+        xbound = np.column_stack([np.zeros_like(ub), np.minimum(ub, 1e12)])
+        return None, None, None, None, None, None, xbound
+
+
+def plan_path(
+    waypoints: NDArray[np.float64] | list[tuple[float, ...]],
+    limits: Limits,
+    kin: Kinematics,
+    gridpoints: int = TOPPRA_GRIDPOINTS,
+) -> Trajectory:
+    """Time-parameterise a joint path through ``waypoints`` (rest to rest) with toppra, verified.
+
+    The geometric path is a clamped cubic spline through the waypoints, parameterised by
+    cumulative joint-space distance; toppra uses the constant-acceleration parametrisation,
+    joint velocity and acceleration limits and the TCP speed limit, all at 0.99.
+
+    Args:
+        waypoints: (n >= 2, dof) joint positions [rad].
+
+    Raises:
+        InvalidInputError: malformed waypoints (index named) or outside the position limits.
+        PlanningError: toppra returned no trajectory.
+        LimitViolationError: the sampled trajectory exceeds a limit (never returned).
+    """
+    wp = as_matrix("waypoints", waypoints, limits.dof, min_rows=2)
+    for i, q in enumerate(wp):
+        _check_in_limits(f"waypoints[{i}]", q, limits)
+    keep = [0] + [i for i in range(1, len(wp)) if np.abs(wp[i] - wp[i - 1]).max() > WAYPOINT_MERGE_RAD]
+    wp = wp[keep]
+    t_wall = time.perf_counter()
+    if len(wp) < 2:
+        q = wp[0]
+
+        def hold(ts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+            n = np.asarray(ts).shape[0]
+            return np.tile(q, (n, 1)), np.zeros((n, len(q))), np.zeros((n, len(q)))
+
+        return Trajectory.from_evaluator("toppra", 0.0, hold, time.perf_counter() - t_wall)
+    seg = np.linalg.norm(np.diff(wp, axis=0), axis=1)
+    ss = np.concatenate([[0.0], np.cumsum(seg)])
+    ss /= ss[-1]
+    path = toppra.SplineInterpolator(ss, wp, bc_type="clamped")
+    plan = limits.scaled(PLAN_LIMIT_FRACTION)
+    constraints = [
+        toppra.constraint.JointVelocityConstraint(np.array(plan.velocity)),
+        toppra.constraint.JointAccelerationConstraint(np.array(plan.acceleration)),
+        ToolSpeedConstraint(kin, plan.tool_speed),
+    ]
+    algo = toppra.algorithm.TOPPRA(
+        constraints, path, gridpoints=np.linspace(0.0, 1.0, gridpoints + 1),
+        parametrizer="ParametrizeConstAccel",
+    )
+    jnt = algo.compute_trajectory(0.0, 0.0)
+    if jnt is None:
+        raise PlanningError("toppra", "the path is not time-parameterisable under the limits")
+    duration = float(jnt.duration)
+    q_end = wp[-1]
+
+    def evaluate(ts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        t = np.clip(np.asarray(ts, dtype=float), 0.0, duration)
+        q = np.atleast_2d(jnt(t))
+        dq = np.atleast_2d(jnt(t, 1))
+        ddq = np.atleast_2d(jnt(t, 2))
+        after = np.asarray(ts) >= duration
+        if after.any():
+            q[after] = q_end
+            dq[after] = 0.0
+            ddq[after] = 0.0
+        return q, dq, ddq
+
+    traj = Trajectory.from_evaluator("toppra", duration, evaluate, time.perf_counter() - t_wall)
+    verify(traj, limits, kin)
+    return traj

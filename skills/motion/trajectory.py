@@ -1,0 +1,77 @@
+"""A time-parameterised joint trajectory: a continuous evaluator plus its verification samples."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+#: Sampling period of the verifier and of the simulation step [s] (500 Hz).
+SAMPLE_PERIOD_S = 0.002
+
+#: Evaluator: times (N,) [s] -> (q [rad], dq [rad/s], ddq [rad/s^2]) each (N, dof).
+Evaluator = Callable[
+    [NDArray[np.float64]],
+    tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
+]
+
+
+def sample_times(duration_s: float, period_s: float = SAMPLE_PERIOD_S) -> NDArray[np.float64]:
+    """Sample times 0, period, 2 period, ..., always ending exactly at ``duration_s`` [s]."""
+    n = int(np.floor(duration_s / period_s + 1e-9))
+    ts: NDArray[np.float64] = np.arange(n + 1, dtype=float) * period_s
+    if duration_s - ts[-1] > 1e-9:
+        ts = np.append(ts, duration_s)
+    return ts
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A joint trajectory from one planner.
+
+    Attributes:
+        planner: ``"ruckig"`` or ``"toppra"``.
+        duration_s: total duration [s].
+        evaluate: continuous evaluator, times [s] -> (q, dq, ddq).
+        times: verification sample times [s] (every ``SAMPLE_PERIOD_S``, plus the end).
+        q: sampled positions (N, dof) [rad].
+        dq: sampled velocities (N, dof) [rad/s].
+        ddq: sampled accelerations (N, dof) [rad/s^2].
+        planning_time_s: wall-clock time the planner took, for benchmarks only [s].
+        position_extrema: exact per-joint (min, max) [rad] when the planner reports them.
+    """
+
+    planner: str
+    duration_s: float
+    evaluate: Evaluator = field(repr=False, compare=False)
+    times: NDArray[np.float64] = field(repr=False, compare=False)
+    q: NDArray[np.float64] = field(repr=False, compare=False)
+    dq: NDArray[np.float64] = field(repr=False, compare=False)
+    ddq: NDArray[np.float64] = field(repr=False, compare=False)
+    planning_time_s: float = 0.0
+    position_extrema: tuple[tuple[float, float], ...] | None = None
+
+    @property
+    def q_start(self) -> NDArray[np.float64]:
+        return np.array(self.q[0])
+
+    @property
+    def q_end(self) -> NDArray[np.float64]:
+        return np.array(self.q[-1])
+
+    @staticmethod
+    def from_evaluator(
+        planner: str,
+        duration_s: float,
+        evaluate: Evaluator,
+        planning_time_s: float,
+        position_extrema: tuple[tuple[float, float], ...] | None = None,
+    ) -> Trajectory:
+        ts = sample_times(duration_s)
+        q, dq, ddq = evaluate(ts)
+        for arr in (q, dq, ddq):
+            arr.setflags(write=False)
+        ts.setflags(write=False)
+        return Trajectory(planner, float(duration_s), evaluate, ts, q, dq, ddq, planning_time_s, position_extrema)
