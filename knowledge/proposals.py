@@ -1,0 +1,552 @@
+"""The proposal engine: which actions are feasible now, and why every other candidate is not.
+
+Three stages, each counted (see ``docs/model.md``, "Proposal stages"):
+
+``all``
+    every agent x every atomic action class that may stand on its own (not ``step_only``),
+    once per object type if the class acts on a part, once otherwise.
+``capable``
+    those that the agent's type can perform (capabilities) on an object that supports the
+    class for that agent type (affordances).
+``feasible``
+    basic and collaborative actions (the hierarchy: atomic actions are only their steps),
+    instantiated over agents, parts and targets, whose prerequisites hold in the current
+    state and whose steps all succeed from it.
+
+An action's effect is the fold of the fixed meaning of its atomic steps over the state:
+
+- ``pick X``: X lies on a surface, the agent's hand is free; the agent then holds X.
+- ``hold X``: the agent keeps holding X.
+- ``place X at L``: the agent puts the X it holds on surface L.
+- ``insert X onto Y``: ``X onto Y`` must make a compound C.  If Y lies on a surface, C lies
+  there and the agent's hand is free; if Y is held by another role, both now hold C.
+- ``receive X from G``: G holds X; both now hold it.
+- ``release``: the agent lets go of an object that another agent also holds.
+- ``move_to``, ``idle``: no change to the process state.
+
+After the last step nobody may share an object, every agent must support ``hold`` for what it
+holds, and the objects must have changed (an action that leaves every object where it was is
+rejected as ``no-effect``).  Every participating agent's previous action becomes the action.
+
+Rejection reasons, in the order they are checked (the first one that applies is reported):
+``capability``, ``affordance``, ``combine`` (facts of the model, independent of the state),
+``hierarchy`` (atomic candidates), then ``prerequisite``, ``hand``, ``part``, ``no-effect``
+(facts of the state).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections import Counter
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from knowledge.errors import Diagnostic, UsageError, did_you_mean
+from knowledge.model import SELF_ROLE, CompositeAction, Model
+from knowledge.state import HELD, ProcessState
+
+REASONS = ("capability", "affordance", "combine", "hierarchy", "prerequisite", "hand", "part", "no-effect")
+STATIC_REASONS = frozenset({"capability", "affordance", "combine"})
+
+
+@dataclass(frozen=True)
+class Stages:
+    """How many candidates survive each stage."""
+
+    all: int
+    capable: int
+    feasible: int
+
+
+@dataclass(frozen=True)
+class Action:
+    """A feasible, fully bound basic or collaborative action."""
+
+    id: str
+    name: str  #: the action class
+    level: str
+    roles: tuple[tuple[str, str], ...]  #: (role, agent) in the class's role order
+    part: str
+    target: str | None
+    part_source: str | None = None  #: surface the part is taken from (free part parameter)
+    target_source: str | None = None  #: surface of the target object (free object target)
+
+    @property
+    def agents(self) -> tuple[str, ...]:
+        return tuple(a for _, a in self.roles)
+
+    def describe(self) -> str:
+        who = " + ".join(self.agents)
+        verb = self.name.replace("_", " ")
+        text = f"{who}: {verb} {self.part}"
+        if self.target is not None:
+            text += f" -> {self.target}"
+        return text
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "id": self.id,
+            "action": self.name,
+            "level": self.level,
+            "agents": list(self.agents),
+            "roles": {r: a for r, a in self.roles},
+            "part": self.part,
+            "target": self.target,
+        }
+
+
+@dataclass(frozen=True)
+class Rejection:
+    """A candidate that is not proposed: at which stage, the first reason, and a sentence."""
+
+    id: str
+    stage: str  #: ``capable`` or ``feasible``
+    reason: str  #: one of :data:`REASONS`
+    detail: str
+
+    def as_dict(self) -> dict[str, str]:
+        return {"id": self.id, "stage": self.stage, "reason": self.reason, "detail": self.detail}
+
+
+@dataclass(frozen=True)
+class Proposal:
+    state: ProcessState
+    stages: Stages
+    actions: tuple[Action, ...]
+    rejected: tuple[Rejection, ...] = ()
+
+    def by_id(self) -> dict[str, Action]:
+        return {a.id: a for a in self.actions}
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    cls: CompositeAction
+    roles: tuple[tuple[str, str], ...]  #: (role, agent)
+    part: str
+    target: str | None
+
+    @property
+    def id(self) -> str:
+        return _action_id(self.roles, self.cls.name, self.part, self.target)
+
+
+def _action_id(roles: Sequence[tuple[str, str]], name: str, part: str, target: str | None,
+               part_source: str | None = None, target_source: str | None = None) -> str:
+    agents = "+".join(a for _, a in roles)
+    p = part + (f"@{part_source}" if part_source else "")
+    out = f"{agents}:{name}:{p}"
+    if target is not None:
+        out += ":" + target + (f"@{target_source}" if target_source else "")
+    return out
+
+
+class _Reject(Exception):
+    def __init__(self, reason: str, detail: str):
+        self.reason = reason
+        self.detail = detail
+
+
+@dataclass
+class _World:
+    """The mutable state of one simulated action: objects and who holds them."""
+
+    lying: Counter[tuple[str, str]]  #: (type, surface) -> count
+    held: dict[str, tuple[str, frozenset[str]]] = field(default_factory=dict)  #: agent -> (type, holders)
+
+    def hand(self, agent: str) -> str | None:
+        item = self.held.get(agent)
+        return item[0] if item else None
+
+
+class Engine:
+    """Proposals and state transitions for one model.  Build once, query many states."""
+
+    def __init__(self, model: Model):
+        self.model = model
+        self._stages_static = self._count_static()
+        self._static_rejections: list[Rejection] = []
+        self._viable: list[_Candidate] = []
+        self._atomic_candidates: list[tuple[str, str, str | None]] = []  # capable (agent, atomic, object)
+        self._enumerate()
+
+    # -- static analysis -------------------------------------------------------------------
+
+    def _count_static(self) -> tuple[int, int, list[Rejection]]:
+        m = self.model
+        total = capable = 0
+        rejected: list[Rejection] = []
+        self._capable_atomic: list[tuple[str, str, str | None]] = []
+        for agent in m.agents.values():
+            for atom in m.atomic.values():
+                if atom.step_only:
+                    continue
+                targets: Sequence[str | None] = m.objects if atom.acts_on_part else (None,)
+                for obj in targets:
+                    total += 1
+                    cid = f"{agent.name}:{atom.name}" + (f":{obj}" if obj else "")
+                    if not m.can(agent.type, atom.name):
+                        rejected.append(Rejection(cid, "capable", "capability",
+                                                  f"a {agent.type} ({agent.name}) cannot {atom.name}"))
+                    elif obj is not None and not m.affords(obj, agent.type, atom.name):
+                        rejected.append(Rejection(cid, "capable", "affordance",
+                                                  f"{obj} does not support {atom.name} by a {agent.type}"))
+                    else:
+                        capable += 1
+                        self._capable_atomic.append((agent.name, atom.name, obj))
+        return total, capable, rejected
+
+    def _role_assignments(self, cls: CompositeAction) -> Iterator[tuple[tuple[str, str], ...]]:
+        m = self.model
+        options = []
+        for role, agent_type in cls.roles:
+            options.append([a.name for a in m.agents.values() if agent_type is None or a.type == agent_type])
+        for combo in itertools.product(*options):
+            if len(set(combo)) == len(combo):
+                yield tuple(zip(cls.role_names, combo, strict=True))
+
+    def _enumerate(self) -> None:
+        m = self.model
+        for cls in m.composite.values():
+            parts = m.objects
+            if cls.target is None:
+                targets: Sequence[str | None] = (None,)
+            elif cls.target.kind == "location":
+                targets = m.surfaces
+            else:
+                targets = m.objects
+            for roles in self._role_assignments(cls):
+                for part in parts:
+                    for target in targets:
+                        cand = _Candidate(cls, roles, part, target)
+                        try:
+                            self._check_static(cand)
+                        except _Reject as r:
+                            self._static_rejections.append(Rejection(cand.id, "feasible", r.reason, r.detail))
+                            continue
+                        self._viable.append(cand)
+
+    def _obj(self, cand: _Candidate, ref: str | None) -> str:
+        assert ref is not None
+        return cand.part if ref == "part" else str(cand.target)
+
+    def _check_static(self, cand: _Candidate) -> None:
+        """Capability, affordance and combination checks: a symbolic run of the steps."""
+        m = self.model
+        agents = dict(cand.roles)
+        hand: dict[str, str | None] = {r: None for r, _ in cand.roles}
+        for param, value in (("part", cand.part), ("target", cand.target)):
+            binding = getattr(cand.cls, param)
+            if binding is not None and binding.kind == "held":
+                hand[binding.held_by] = value
+        sharing: dict[str, set[str]] = {}
+        for step in cand.cls.steps:
+            agent = agents[step.role]
+            atype = m.agent_type(agent)
+            if not m.can(atype, step.do):
+                raise _Reject("capability", f"a {atype} ({agent}) cannot {step.do}")
+            obj = self._obj(cand, step.part) if step.part else None
+            if obj is not None and not m.affords(obj, atype, step.do):
+                raise _Reject("affordance", f"{obj} does not support {step.do} by a {atype} ({agent})")
+            if step.do == "pick":
+                hand[step.role] = obj
+            elif step.do == "place":
+                hand[step.role] = None
+            elif step.do == "insert":
+                onto = self._obj(cand, step.onto)
+                made = m.combine.get((str(obj), onto))
+                if made is None:
+                    raise _Reject("combine", f"{obj} onto {onto} makes no compound")
+                holder = next((r for r, h in hand.items() if h == onto and r != step.role), None)
+                if holder is not None and self._held_param(cand.cls, onto, cand):
+                    hand[step.role] = hand[holder] = made
+                    group = sharing.setdefault(made, set())
+                    group.update({step.role, holder})
+                else:
+                    hand[step.role] = None
+            elif step.do == "receive":
+                hand[step.role] = obj
+                sharing.setdefault(str(obj), set()).update({step.role, str(step.source)})
+            elif step.do == "release":
+                held = hand[step.role]
+                hand[step.role] = None
+                if held is not None and held in sharing:
+                    sharing[held].discard(step.role)
+        for role, held in hand.items():
+            if held is None:
+                continue
+            atype = m.agent_type(agents[role])
+            if not m.affords(held, atype, "hold"):
+                raise _Reject("affordance", f"{agents[role]} would end up holding {held}, "
+                                            f"which does not support hold by a {atype}")
+        holders = Counter(h for h in hand.values() if h is not None)
+        for held, n in holders.items():
+            if n > 1:
+                raise _Reject("hand", f"the steps end with {n} agents holding {held}; one must release it")
+
+    @staticmethod
+    def _held_param(cls: CompositeAction, obj: str, cand: _Candidate) -> bool:
+        for param, value in (("part", cand.part), ("target", cand.target)):
+            binding = getattr(cls, param)
+            if binding is not None and binding.kind == "held" and value == obj:
+                return True
+        return False
+
+    # -- per state ---------------------------------------------------------------------------
+
+    def stages(self, feasible: int) -> Stages:
+        total, capable, _ = self._stages_static
+        return Stages(total, capable, feasible)
+
+    def propose(self, state: ProcessState, explain: bool = False) -> Proposal:
+        """The feasible actions in ``state`` (sorted by id); with ``explain``, every rejection."""
+        actions: list[Action] = []
+        rejected: list[Rejection] = []
+        for cand in self._viable:
+            try:
+                actions.extend(self._bind(cand, state))
+            except _Reject as r:
+                if explain:
+                    rejected.append(Rejection(cand.id, "feasible", r.reason, r.detail))
+        actions.sort(key=lambda a: a.id)
+        if explain:
+            rejected.extend(self._stages_static[2])
+            rejected.extend(self._hierarchy_rejections(actions))
+            rejected.extend(self._static_rejections)
+            order = {r: i for i, r in enumerate(REASONS)}
+            rejected.sort(key=lambda r: (order[r.reason], r.id))
+        return Proposal(state, self.stages(len(actions)), tuple(actions), tuple(rejected))
+
+    def _hierarchy_rejections(self, actions: Sequence[Action]) -> list[Rejection]:
+        m = self.model
+        out = []
+        for agent, atomic, obj in self._capable_atomic:
+            cid = f"{agent}:{atomic}" + (f":{obj}" if obj else "")
+            using = [a.id for a in actions if agent in a.agents and (obj is None or obj in (a.part, a.target))
+                     and any(s.do == atomic for s in m.composite[a.name].steps)]
+            detail = "atomic actions are only steps of basic and collaborative ones"
+            if using:
+                detail += "; it is a step of " + ", ".join(using[:4]) + (" ..." if len(using) > 4 else "")
+            out.append(Rejection(cid, "feasible", "hierarchy", detail))
+        return out
+
+    def _check_prerequisites(self, cand: _Candidate, state: ProcessState) -> None:
+        cls = cand.cls
+        if not cls.after:
+            return
+        agents = dict(cand.roles)
+        last = state.last_of
+        first_failure = ""
+        for alt in cls.after:
+            failed = [(role, allowed) for role, allowed in alt.items() if last.get(agents[role]) not in allowed]
+            if not failed:
+                return
+            if not first_failure:
+                role, allowed = failed[0]
+                who = agents[role]
+                first_failure = (f"{who}'s previous action is {last.get(who)}; "
+                                 f"it needs one of {', '.join(sorted(allowed))}")
+        raise _Reject("prerequisite", first_failure)
+
+    def _bind(self, cand: _Candidate, state: ProcessState) -> list[Action]:
+        """Every way of carrying out the candidate in ``state`` (usually one), or _Reject."""
+        self._check_prerequisites(cand, state)
+        cls = cand.cls
+        agents = dict(cand.roles)
+        # Where the free parameters come from.
+        part_sources: Sequence[str | None] = (None,)
+        target_sources: Sequence[str | None] = (None,)
+        for param, value in (("part", cand.part), ("target", cand.target)):
+            binding = getattr(cls, param)
+            if binding is None or binding.kind == "location":
+                continue
+            if binding.kind == "held":
+                holder = agents[str(binding.held_by)]
+                has = state.holding(holder)
+                if has != value:
+                    raise _Reject("part", f"{holder} holds {has}, not {value}" if has else f"{holder} holds nothing")
+                continue
+            surfaces = state.surfaces_of(str(value))
+            if not surfaces:
+                holders = [p[len(HELD):] for t, p in state.objects if t == value]
+                raise _Reject("part", f"{value} is held by {', '.join(holders)}" if holders
+                              else f"there is no {value}")
+            if param == "part":
+                part_sources = surfaces
+            else:
+                target_sources = surfaces
+        out = []
+        first: _Reject | None = None
+        for ps, ts in itertools.product(part_sources, target_sources):
+            try:
+                self._simulate(cand, state, ps, ts)
+            except _Reject as r:
+                first = first or r
+                continue
+            ambiguous_p = len(part_sources) > 1
+            ambiguous_t = len(target_sources) > 1
+            aid = _action_id(cand.roles, cls.name, cand.part, cand.target,
+                             ps if ambiguous_p else None, ts if ambiguous_t else None)
+            out.append(Action(aid, cls.name, cls.level, cand.roles, cand.part, cand.target, ps, ts))
+        if not out:
+            assert first is not None
+            raise first
+        return out
+
+    def _simulate(self, cand: _Candidate, state: ProcessState, part_source: str | None,
+                  target_source: str | None) -> ProcessState:
+        m = self.model
+        cls = cand.cls
+        agents = dict(cand.roles)
+        world = _World(Counter((t, p) for t, p in state.objects if not p.startswith(HELD)))
+        for t, p in state.objects:
+            if p.startswith(HELD):
+                a = p[len(HELD):]
+                world.held[a] = (t, frozenset({a}))
+        # Where the target object lies, if it is a free object parameter.
+        for step in cls.steps:
+            agent = agents[step.role]
+            obj = self._obj(cand, step.part) if step.part else None
+            if step.do == "pick":
+                if world.hand(agent) is not None:
+                    raise _Reject("hand", f"{agent} already holds {world.hand(agent)}")
+                source = part_source if step.part == "part" else target_source
+                assert obj is not None and source is not None
+                if world.lying[(obj, source)] < 1:
+                    raise _Reject("part", f"no {obj} lies on {source}")
+                world.lying[(obj, source)] -= 1
+                world.held[agent] = (obj, frozenset({agent}))
+            elif step.do == "hold":
+                if world.hand(agent) != obj:
+                    raise _Reject("part", f"{agent} does not hold {obj}")
+            elif step.do == "place":
+                item = world.held.get(agent)
+                if item is None or item[0] != obj or len(item[1]) > 1:
+                    raise _Reject("part", f"{agent} does not hold {obj} alone")
+                dest = str(cand.target) if step.at == "target" else str(step.at)
+                del world.held[agent]
+                world.lying[(str(obj), dest)] += 1
+            elif step.do == "insert":
+                item = world.held.get(agent)
+                if item is None or item[0] != obj:
+                    raise _Reject("part", f"{agent} does not hold {obj}")
+                onto = self._obj(cand, step.onto)
+                made = m.combine[(str(obj), onto)]
+                binding = cls.part if step.onto == "part" else cls.target
+                if binding is not None and binding.kind == "held":
+                    holder = agents[str(binding.held_by)]
+                    if world.hand(holder) != onto:
+                        raise _Reject("part", f"{holder} does not hold {onto}")
+                    shared = frozenset({agent, holder})
+                    world.held[agent] = (made, shared)
+                    world.held[holder] = (made, shared)
+                else:
+                    source = target_source if step.onto == "target" else part_source
+                    assert source is not None
+                    if world.lying[(onto, source)] < 1:
+                        raise _Reject("part", f"no {onto} lies on {source}")
+                    world.lying[(onto, source)] -= 1
+                    world.lying[(made, source)] += 1
+                    del world.held[agent]
+            elif step.do == "receive":
+                giver = agents[str(step.source)]
+                if world.hand(agent) is not None:
+                    raise _Reject("hand", f"{agent} already holds {world.hand(agent)}")
+                item = world.held.get(giver)
+                if item is None or item[0] != obj:
+                    raise _Reject("part", f"{giver} does not hold {obj}")
+                shared = item[1] | {agent}
+                for a in shared:
+                    world.held[a] = (item[0], shared)
+            elif step.do == "release":
+                item = world.held.get(agent)
+                if item is None or len(item[1]) < 2:
+                    raise _Reject("hand", f"{agent} holds nothing that another agent also holds")
+                rest = item[1] - {agent}
+                del world.held[agent]
+                for a in rest:
+                    world.held[a] = (item[0], rest)
+            # move_to, idle and model-specific atomic classes without effect: nothing changes.
+        objects: list[tuple[str, str]] = [k for k, n in world.lying.items() for _ in range(n)]
+        for a, (t, holders) in world.held.items():
+            if len(holders) > 1:
+                raise _Reject("hand", f"{' and '.join(sorted(holders))} both still hold {t}")
+            objects.append((t, HELD + a))
+        new_objects = tuple(sorted(objects))
+        if new_objects == state.objects:
+            raise _Reject("no-effect", "every object would end where it is")
+        last = dict(state.last)
+        for _, a in cand.roles:
+            last[a] = cls.name
+        return ProcessState(new_objects, tuple(sorted(last.items())))
+
+    # -- transitions --------------------------------------------------------------------------
+
+    def apply(self, state: ProcessState, action: Action) -> ProcessState:
+        """The state after ``action``; raises :class:`InfeasibleAction` if it cannot run."""
+        cls = self.model.composite.get(action.name)
+        if cls is None:
+            raise InfeasibleAction(action.id, "unknown action class")
+        cand = _Candidate(cls, action.roles, action.part, action.target)
+        try:
+            self._check_static(cand)
+            self._check_prerequisites(cand, state)
+            return self._simulate(cand, state, action.part_source, action.target_source)
+        except _Reject as r:
+            raise InfeasibleAction(action.id, f"{r.reason}: {r.detail}") from None
+
+    def action(self, state: ProcessState, action_id: str, argument: str = "--after") -> Action:
+        """The feasible action with this id in ``state``, or a :class:`UsageError` saying why not."""
+        proposal = self.propose(state)
+        found = proposal.by_id().get(action_id)
+        if found is not None:
+            return found
+        why = {r.id: r for r in self.propose(state, explain=True).rejected}.get(action_id.split("@")[0])
+        if why is not None:
+            message = f"'{action_id}' is not feasible in this state: {why.reason}: {why.detail}"
+        else:
+            message = f"'{action_id}' is not an action of this model" + did_you_mean(action_id, proposal.by_id())
+        message += f" (state {state.key})"
+        raise UsageError([Diagnostic(argument, 0, 0, "infeasible-action", message)])
+
+    def run(self, ids: Sequence[str], state: ProcessState | None = None) -> ProcessState:
+        """Apply a sequence of action ids from ``state`` (default: the initial state)."""
+        s = state or ProcessState.initial(self.model)
+        for aid in ids:
+            s = self.apply(s, self.action(s, aid))
+        return s
+
+
+class InfeasibleAction(Exception):
+    """An action was applied in a state where it cannot run."""
+
+    def __init__(self, action_id: str, why: str):
+        self.action_id = action_id
+        self.why = why
+        super().__init__(f"{action_id}: {why}")
+
+
+_ENGINES: dict[int, Engine] = {}
+
+
+def engine_for(model: Model) -> Engine:
+    """The (cached) engine of a model."""
+    eng = model._cache.get("engine")
+    if eng is None:
+        eng = Engine(model)
+        model._cache["engine"] = eng
+    return eng  # type: ignore[no-any-return]
+
+
+def propose(model: Model, state: ProcessState, explain: bool = False) -> Proposal:
+    return engine_for(model).propose(state, explain)
+
+
+def apply(model: Model, state: ProcessState, action: Action) -> ProcessState:
+    return engine_for(model).apply(state, action)
+
+
+def stage_counts(model: Model, state: ProcessState) -> Mapping[str, int]:
+    s = propose(model, state).stages
+    return {"all": s.all, "capable": s.capable, "feasible": s.feasible}

@@ -1,0 +1,74 @@
+"""``cobot validate``: check models, recipes and policies; every error as FILE:LINE:COL."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Callable
+from typing import Any
+
+from knowledge.errors import Diagnostic, InputError
+from knowledge.yamlio import load_file
+
+#: File kind (the top-level `kind:` key) -> "module:function" that loads and validates it.
+LOADERS: dict[str, str] = {
+    "model": "knowledge.model:load_model",
+}
+
+
+def register_kind(kind: str, loader: str) -> None:
+    """Let another layer add a file kind (``"recipe"``, ``"policy"``, ...)."""
+    LOADERS[kind] = loader
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "validate",
+        help="check model, recipe and policy files",
+        description=("Check files; each problem is printed as FILE:LINE:COL: CODE: message. The kind "
+                     f"of each file is its top-level `kind:` ({', '.join(sorted(LOADERS))}). "
+                     "Exit status 0 when every file is valid, 2 otherwise."),
+    )
+    p.add_argument("files", metavar="FILE", nargs="+", help="files to check")
+    p.add_argument("-q", "--quiet", action="store_true", help="print only the problems")
+    p.set_defaults(func=run)
+
+
+def _loader(kind: str) -> Callable[[str], Any]:
+    module, func = LOADERS[kind].split(":")
+    return getattr(importlib.import_module(module), func)  # type: ignore[no-any-return]
+
+
+def check_file(path: str) -> list[Diagnostic]:
+    """All problems of one file (empty when valid)."""
+    root, diagnostics, display = load_file(path)
+    if root is None:
+        return diagnostics
+    kind_node = root.get("kind") if root.kind == "map" else None
+    kind = kind_node.raw if kind_node is not None and kind_node.kind == "scalar" else None
+    if kind not in LOADERS:
+        from knowledge.errors import did_you_mean, one_of
+        mark = kind_node.mark if kind_node is not None else root.mark
+        found = f"'{kind}'" if kind else "no `kind:` key"
+        return diagnostics + [Diagnostic(display, mark.line, mark.column, "wrong-kind",
+                                         f"found {found}; expected a top-level `kind:` of {one_of(LOADERS)}"
+                                         + (did_you_mean(kind, LOADERS) if kind else ""), "kind")]
+    try:
+        _loader(kind)(path)
+    except InputError as error:
+        return list(error.diagnostics)
+    return []
+
+
+def run(args: argparse.Namespace) -> int:
+    bad = 0
+    for path in args.files:
+        problems = check_file(path)
+        for d in problems:
+            print(d, file=sys.stderr)
+        if problems:
+            bad += 1
+        elif not args.quiet:
+            print(f"{path}: ok")
+    return 2 if bad else 0
