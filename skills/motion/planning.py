@@ -15,7 +15,7 @@ import toppra.algorithm
 import toppra.constraint
 from numpy.typing import NDArray
 
-from skills.motion.errors import InvalidInputError, PlanningError
+from skills.motion.errors import InvalidInputError, LimitViolationError, PlanningError
 from skills.motion.kinematics import Kinematics
 from skills.motion.robot import PLAN_LIMIT_FRACTION, Limits
 from skills.motion.trajectory import Trajectory, sample_times
@@ -28,6 +28,9 @@ TOOL_SPEED_ITERATIONS = 12
 MIN_VELOCITY_LIMIT = 1e-3
 #: toppra: grid points per unit of normalised path length, and the minimum.
 TOPPRA_GRIDPOINTS = 200
+#: toppra plans at 0.99 of the limits; when its sampled result still fails verification at
+#: 1.0 (its grid-point constraints can be exceeded between grid points) it re-plans lower.
+TOPPRA_FRACTIONS = (PLAN_LIMIT_FRACTION, 0.95, 0.90)
 #: Waypoints closer than this in every joint are merged [rad].
 WAYPOINT_MERGE_RAD = 1e-6
 
@@ -206,7 +209,8 @@ def plan_path(
 
     The geometric path is a clamped cubic spline through the waypoints, parameterised by
     cumulative joint-space distance; toppra uses the constant-acceleration parametrisation,
-    joint velocity and acceleration limits and the TCP speed limit, all at 0.99.
+    joint velocity and acceleration limits and the TCP speed limit, all at 0.99 (then 0.95 and
+    0.90 if the sampled result fails verification at 1.0).
 
     Args:
         waypoints: (n >= 2, dof) joint positions [rad].
@@ -234,7 +238,27 @@ def plan_path(
     ss = np.concatenate([[0.0], np.cumsum(seg)])
     ss /= ss[-1]
     path = toppra.SplineInterpolator(ss, wp, bc_type="clamped")
-    plan = limits.scaled(PLAN_LIMIT_FRACTION)
+    error: LimitViolationError | None = None
+    for fraction in TOPPRA_FRACTIONS:
+        traj = _toppra_once(path, wp[-1], limits.scaled(fraction), kin, gridpoints, t_wall)
+        try:
+            verify(traj, limits, kin)
+        except LimitViolationError as exc:
+            error = exc
+            continue
+        return traj
+    assert error is not None
+    raise error
+
+
+def _toppra_once(
+    path: toppra.SplineInterpolator,
+    q_end: NDArray[np.float64],
+    plan: Limits,
+    kin: Kinematics,
+    gridpoints: int,
+    t_wall: float,
+) -> Trajectory:
     constraints = [
         toppra.constraint.JointVelocityConstraint(np.array(plan.velocity)),
         toppra.constraint.JointAccelerationConstraint(np.array(plan.acceleration)),
@@ -248,7 +272,6 @@ def plan_path(
     if jnt is None:
         raise PlanningError("toppra", "the path is not time-parameterisable under the limits")
     duration = float(jnt.duration)
-    q_end = wp[-1]
 
     def evaluate(ts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         t = np.clip(np.asarray(ts, dtype=float), 0.0, duration)
@@ -262,6 +285,4 @@ def plan_path(
             ddq[after] = 0.0
         return q, dq, ddq
 
-    traj = Trajectory.from_evaluator("toppra", duration, evaluate, time.perf_counter() - t_wall)
-    verify(traj, limits, kin)
-    return traj
+    return Trajectory.from_evaluator("toppra", duration, evaluate, time.perf_counter() - t_wall)
