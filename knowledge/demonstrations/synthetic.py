@@ -49,6 +49,8 @@ from knowledge.demonstrations.recording import (
     write_recording,
 )
 
+#: Bumped when the generated demonstrations change (invalidates cached models).
+GENERATOR_VERSION = 1
 PRODUCTS = ("chair", "bench", "toolbox")
 HANDS = ("/human/lh", "/human/rh")
 FINGERS = ("thumb", "index", "middle")
@@ -56,6 +58,8 @@ FINGERS = ("thumb", "index", "middle")
 #: Tracking noise, white, per axis [m] and per rotation axis [rad].
 POSITION_NOISE_M = 2.5e-4
 ROTATION_NOISE_RAD = math.radians(0.15)
+#: Largest timing error of one sensor [s] (a constant per sensor and demonstration).
+SENSOR_SKEW_S = 0.012
 #: Fraction of sensor-frames missing, and mean gap length [frames].
 MISSING_FRACTION = 0.2
 MEAN_GAP_FRAMES = 1.33
@@ -230,6 +234,8 @@ class _Scene:
         self.log_fingers: list[dict[str, FloatArray]] = []
         self.log_edges: list[list[tuple[str, str]]] = []
         self.first_frame = start_frame
+        self.tremor_clock = 0.0  # advances only while the human is not keeping still [s]
+        self.still = False
         self._relative: dict[tuple[frozenset[str], str], dict[str, FloatArray]] = {}
         self._place_initial()
 
@@ -293,13 +299,16 @@ class _Scene:
     def _fingers(self, hand: str, t: float) -> FloatArray:
         """Finger sensor poses (3, 4, 4) in the world: open and moving when free, fixed when holding."""
         a = self.aperture[hand]
-        wiggle = 0.0 if self.holds[hand] else 0.004 * math.sin(2 * math.pi * 0.7 * t + (hand == "/human/rh"))
+        amplitude = 0.0015 if self.holds[hand] else 0.004  # fingers still flex a little when holding
+        wiggle = amplitude * math.sin(2 * math.pi * 0.7 * t + (hand == "/human/rh"))
         local = np.array([[-a / 2, 0.0, 0.0], [a / 2, 0.012 + wiggle, 0.0], [a / 2, -0.012, 0.005 + wiggle]])
         return self.pose[hand] @ make_pose(local, _FINGER_TILT)
 
     def _record(self) -> None:
         t = float(self.times[self.k])
-        self._update(t)
+        if self.k > 0 and not self.still:
+            self.tremor_clock += t - float(self.times[self.k - 1])
+        self._update(self.tremor_clock)
         self.log_T.append({b: self.pose[b].copy() for b in self.bodies})
         self.log_fingers.append({h: self._fingers(h, t) for h in HANDS})
         edges = [(h, p) for h in HANDS for p in self.holds[h]] + list(self.joins)
@@ -323,6 +332,12 @@ class _Scene:
 
     def wait(self, duration_s: float) -> None:
         self.move({}, duration_s)
+
+    def keep_still(self, duration_s: float) -> None:
+        """Nobody moves for ``duration_s`` [s] (hands rest, with or without a part)."""
+        self.still = True
+        self.move({}, duration_s)
+        self.still = False
 
     def grasp_pose(self, part: str) -> FloatArray:
         """A hand pose on ``part``: a point near the part's origin, fingers around it."""
@@ -402,6 +417,7 @@ def generate(
     start = int(np.searchsorted(times, reset_s))
     scene = _Scene(spec, rng, times, 0)
     scene.wait(reset_s + rng.uniform(0.4, 0.8))
+    scene.keep_still(rng.uniform(0.5, 3.0))
     if spec.name == "toolbox":
         _script_toolbox(scene, spec)
     else:
@@ -417,7 +433,7 @@ def generate(
         for j, part in enumerate(spec.parts):
             T_all[f, 6 + j] = scene.log_T[f][part]
     clean = pose_to_7(T_all)
-    rows = _corrupt(clean, rng, position_noise_m, rotation_noise_rad)
+    rows = _corrupt(_skew(clean, times, rng), rng, position_noise_m, rotation_noise_rad)
     groups = [0, 0, 0, 1, 1, 1] + [2] * len(spec.parts)
     present = _missing(rng, n, groups, missing_fraction)
     if start:
@@ -447,6 +463,8 @@ def _script_furniture(scene: _Scene, spec: Product) -> None:
         scene.lift(rh, 0.12)
         _fit(scene, rh, child, spec.root, slot)
         scene.release(rh)
+        if rng.random() < 0.35:
+            scene.keep_still(rng.uniform(1.5, 6.0))
         if i < len(plan) - 1 and rng.random() < 0.7:  # turn the assembly to present the next slot
             turn = scene.base[lh] @ make_pose(rng.uniform(-0.03, 0.03, 3),
                                               axis_angle(rng.normal(size=3), rng.uniform(0.3, 0.8)))
@@ -456,6 +474,7 @@ def _script_furniture(scene: _Scene, spec: Product) -> None:
     down[:3, 3] += [rng.uniform(-0.1, 0.1), 0.1, -0.1]
     scene.move({lh: down}, rng.uniform(1.0, 1.5))
     scene.release(lh)
+    scene.keep_still(rng.uniform(1.0, 4.0))
 
 
 def _fit(scene: _Scene, hand: str, child: str, parent: str, slot: Slot) -> None:
@@ -484,6 +503,7 @@ def _script_toolbox(scene: _Scene, spec: Product) -> None:
                      axis_angle(rng.normal(size=3), rng.uniform(0.1, 0.4)))
     scene.carry(lh, left, hold, rng.uniform(1.0, 1.4))
     _fit(scene, rh, front, left, slot)
+    scene.keep_still(rng.uniform(3.0, 10.0))
     for _ in range(int(rng.integers(2, 4))):  # hold, release, re-grasp the joined corner
         turn = scene.base[lh] @ make_pose(rng.uniform(-0.05, 0.05, 3), axis_angle(rng.normal(size=3), rng.uniform(0.3, 0.8)))
         scene.move({lh: turn}, rng.uniform(1.0, 1.6))
@@ -496,6 +516,7 @@ def _script_toolbox(scene: _Scene, spec: Product) -> None:
     down[:3, 3] += [0.0, 0.1, -0.12]
     scene.move({lh: down}, rng.uniform(1.0, 1.5))
     scene.release(lh)
+    scene.keep_still(rng.uniform(1.0, 4.0))
 
 
 # ----------------------------------------------------------------------------- the recorder
@@ -506,6 +527,24 @@ def _corrupt(clean: FloatArray, rng: np.random.Generator, sigma_m: float, sigma_
     position = clean[..., :3] + rng.normal(0, sigma_m, clean[..., :3].shape)
     rotation = quat_to_matrix(clean[..., 3:]) @ rotation_vector(rng.normal(0, sigma_rad, clean.shape[:-1] + (3,)))
     return pose_to_7(make_pose(position, rotation))
+
+
+def _skew(clean: FloatArray, times: FloatArray, rng: np.random.Generator) -> FloatArray:
+    """Each sensor sampled a little early or late (up to :data:`SENSOR_SKEW_S`): a tracking
+    error that grows with speed, as two parts joined rigidly still move a few mm relative to
+    each other in the real recording while they are carried."""
+    out = clean.copy()
+    for s in range(clean.shape[1]):
+        shifted = times + rng.uniform(-SENSOR_SKEW_S, SENSOR_SKEW_S)
+        q = clean[:, s, 3:].copy()
+        flip = np.cumsum(np.concatenate([[0], (np.sum(q[1:] * q[:-1], axis=1) < 0).astype(int)])) % 2 == 1
+        q[flip] *= -1  # continuous sign before interpolating
+        for c in range(3):
+            out[:, s, c] = np.interp(shifted, times, clean[:, s, c])
+        for c in range(4):
+            q[:, c] = np.interp(shifted, times, q[:, c])
+        out[:, s, 3:] = q / np.linalg.norm(q, axis=1, keepdims=True)
+    return out
 
 
 def _missing(rng: np.random.Generator, n_frames: int, groups: Sequence[int], fraction: float) -> np.ndarray:
