@@ -1,0 +1,233 @@
+"""Constraint symbols: clustering the constraints of several demonstrations.
+
+Each demonstration contributes its *direct* part-part constraints (:func:`direct_constraints`
+drops the pairs that are only rigid through other parts, e.g. two legs of one chair), each as
+``T_parent_child``.  All of them are clustered with k-means on
+``[position [m], ROTATION_WEIGHT_M * rotation matrix entries]``; the number of symbols is
+chosen from the data: one symbol when every constraint lies within :data:`SAME_SYMBOL_M` of the
+mean, else the k with the best silhouette.  Each symbol has its support (how many constraints,
+from how many demonstrations), its mean transform and spread, and every constraint becomes a
+relational fact ``is_constraint(O1, O2, C)``.  :func:`write_symbols` writes them as YAML
+(``kind: symbols``, ``version: 1``; see ``docs/demonstrations.md``).
+"""
+
+from __future__ import annotations
+
+import re
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from knowledge.demonstrations.detection import PairConstraint
+from knowledge.demonstrations.geometry import FloatArray, matrix_to_quat, mean_rotation, rotation_angle
+from knowledge.errors import DemonstrationError, Diagnostic
+
+#: Weight of the rotation-matrix entries against positions in the clustering [m].
+ROTATION_WEIGHT_M = 0.05
+#: All constraints within this of their mean make a single symbol [m].
+SAME_SYMBOL_M = 0.02
+#: Largest number of symbols tried.
+MAX_SYMBOLS = 12
+#: Candidate direct constraints whose onsets lie within this of each other compete [frames].
+ONSET_GROUP_FRAMES = 50
+SYMBOLS_VERSION = 1
+
+
+@dataclass(frozen=True)
+class ConstraintInstance:
+    """One constraint of one demonstration: ``T_parent_child`` [m], from ``frame`` on."""
+
+    demo: str
+    parent: str
+    child: str
+    frame: int
+    T_parent_child: FloatArray
+
+    @property
+    def parent_type(self) -> str:
+        return part_type(self.parent)
+
+    @property
+    def child_type(self) -> str:
+        return part_type(self.child)
+
+
+@dataclass(frozen=True)
+class Symbol:
+    id: str
+    members: tuple[ConstraintInstance, ...]
+    position_m: tuple[float, float, float]
+    quaternion_wxyz: tuple[float, float, float, float]
+    position_std_m: tuple[float, float, float]
+    rotation_std_deg: float
+
+    @property
+    def support(self) -> int:
+        return len(self.members)
+
+
+def part_type(name: str) -> str:
+    """``/chair/leg3`` -> ``leg``: the last path element without trailing digits."""
+    return re.sub(r"\d+$", "", name.rsplit("/", 1)[-1])
+
+
+def direct_constraints(demo: str, pairs: Sequence[PairConstraint], bodies_T: Any = None) -> list[ConstraintInstance]:
+    """The direct part-part constraints of one demonstration's detections.
+
+    For each part-part pair its longest interval counts (with that interval's transform).  In
+    onset order, a pair whose parts are already connected through earlier constraints is
+    transitive and dropped; among pairs starting together (within
+    :data:`ONSET_GROUP_FRAMES`) a pair with a hub (the part with more constraints so far)
+    wins, then the closest pair.  The parent
+    of a constraint is the part with more direct constraints (ties: name order).
+    """
+    candidates = []
+    for p in pairs:
+        if p.kind != "part-part" or not p.intervals or p.transform is None:
+            continue
+        first, _ = max(p.intervals, key=lambda span: span[1] - span[0])
+        candidates.append((first, float(np.linalg.norm(p.transform.position_m)), p))
+    candidates.sort(key=lambda c: (c[0], c[1]))
+    groups: list[list[tuple[int, float, PairConstraint]]] = []
+    for c in candidates:
+        if groups and c[0] - groups[-1][0][0] <= ONSET_GROUP_FRAMES:
+            groups[-1].append(c)
+        else:
+            groups.append([c])
+    root: dict[str, str] = {}
+
+    def find(x: str) -> str:
+        root.setdefault(x, x)
+        while root[x] != x:
+            x = root[x]
+        return x
+
+    chosen: list[tuple[int, PairConstraint]] = []
+    degree: Counter[str] = Counter()
+    for group in groups:
+        remaining = list(group)
+        while remaining:
+            # prefer joining to a hub (a part with more constraints so far), then the closest
+            remaining.sort(key=lambda c: (-max(degree[c[2].a], degree[c[2].b]), c[1]))
+            first, _, p = remaining.pop(0)
+            if find(p.a) != find(p.b):
+                root[find(p.a)] = find(p.b)
+                chosen.append((first, p))
+                degree.update((p.a, p.b))
+    out = []
+    for first, p in chosen:
+        assert p.transform is not None
+        T = p.transform.matrix()
+        if (degree[p.b], p.a) > (degree[p.a], p.b):  # b is the parent: invert T_a_b
+            from knowledge.demonstrations.geometry import invert
+
+            out.append(ConstraintInstance(demo, p.b, p.a, first, invert(T)))
+        else:
+            out.append(ConstraintInstance(demo, p.a, p.b, first, T))
+    return out
+
+
+def _vector(T: FloatArray) -> FloatArray:
+    return np.concatenate([T[:3, 3], ROTATION_WEIGHT_M * T[:3, :3].ravel()])
+
+
+def cluster(instances: Sequence[ConstraintInstance], seed: int = 0) -> list[Symbol]:
+    """Symbols from constraints (see the module docstring); ``seed`` seeds k-means."""
+    from sklearn.cluster import KMeans
+    from sklearn.metrics import silhouette_score
+
+    if not instances:
+        return []
+    x = np.array([_vector(i.T_parent_child) for i in instances])
+    n = len(instances)
+    labels = np.zeros(n, dtype=int)
+    if np.max(np.linalg.norm(x - x.mean(axis=0), axis=1)) > SAME_SYMBOL_M and n > 1:
+        if n == 2:
+            labels = np.array([0, 1])
+        else:
+            best = -2.0
+            for k in range(2, min(MAX_SYMBOLS, n - 1) + 1):
+                km = KMeans(n_clusters=k, n_init=10, random_state=seed).fit(x)
+                if len(set(km.labels_)) < 2:
+                    continue
+                score = float(silhouette_score(x, km.labels_))
+                if score > best + 1e-9:
+                    best, labels = score, km.labels_.copy()
+    symbols = []
+    for label in sorted(set(labels.tolist())):
+        members = tuple(i for i, lab in zip(instances, labels, strict=True) if lab == label)
+        Ts = np.array([m.T_parent_child for m in members])
+        rotation = mean_rotation(Ts[:, :3, :3])
+        angles = rotation_angle(np.swapaxes(Ts[:, :3, :3], 1, 2) @ rotation)
+        symbols.append(Symbol("", members, tuple(float(v) for v in Ts[:, :3, 3].mean(axis=0)),  # type: ignore[arg-type]
+                              tuple(float(v) for v in matrix_to_quat(rotation)),  # type: ignore[arg-type]
+                              tuple(float(v) for v in Ts[:, :3, 3].std(axis=0)),  # type: ignore[arg-type]
+                              float(np.degrees(np.sqrt(np.mean(angles**2))))))
+    # deterministic names: by the most common types, then by position
+    symbols.sort(key=lambda s: (_common(s, "parent_type"), _common(s, "child_type"), tuple(round(v, 3) for v in s.position_m)))
+    return [Symbol(f"C{i + 1}", s.members, s.position_m, s.quaternion_wxyz, s.position_std_m, s.rotation_std_deg)
+            for i, s in enumerate(symbols)]
+
+
+def _common(symbol: Symbol, attribute: str) -> str:
+    return Counter(getattr(m, attribute) for m in symbol.members).most_common(1)[0][0]
+
+
+def relations(symbols: Sequence[Symbol]) -> list[tuple[str, str, str, str, int]]:
+    """``(demo, O1, O2, C, frame)`` facts ``is_constraint(O1, O2, C)``, by demo then frame."""
+    facts = [(m.demo, m.parent, m.child, s.id, m.frame) for s in symbols for m in s.members]
+    return sorted(facts, key=lambda f: (f[0], f[4], f[1], f[2]))
+
+
+def to_document(symbols: Sequence[Symbol]) -> dict[str, Any]:
+    def r(values: Sequence[float], digits: int = 5) -> list[float]:
+        return [round(float(v), digits) for v in values]
+
+    by_demo: dict[str, list[dict[str, Any]]] = {}
+    for demo, o1, o2, c, frame in relations(symbols):
+        by_demo.setdefault(demo, []).append({"predicate": "is_constraint", "o1": o1, "o2": o2, "c": c, "frame": frame})
+    return {
+        "kind": "symbols",
+        "version": SYMBOLS_VERSION,
+        "units": {"position": "m", "rotation": "quaternion w x y z", "rotation_spread": "deg"},
+        "symbols": [
+            {
+                "id": s.id,
+                "support": s.support,
+                "demonstrations": len({m.demo for m in s.members}),
+                "parent_types": dict(sorted(Counter(m.parent_type for m in s.members).items())),
+                "child_types": dict(sorted(Counter(m.child_type for m in s.members).items())),
+                "transform": {"position_m": r(s.position_m), "quaternion_wxyz": r(s.quaternion_wxyz)},
+                "spread": {"position_std_m": r(s.position_std_m), "rotation_std_deg": round(s.rotation_std_deg, 3)},
+            }
+            for s in symbols
+        ],
+        "relations": [{"demonstration": demo, "facts": facts} for demo, facts in sorted(by_demo.items())],
+    }
+
+
+def write_symbols(path: str | Path, symbols: Sequence[Symbol]) -> Path:
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_text(yaml.safe_dump(to_document(symbols), sort_keys=False), encoding="utf-8")
+    return target
+
+
+def read_symbols(path: str | Path) -> dict[str, Any]:
+    """Load a symbols file, checking its ``kind`` and ``version``."""
+    target = Path(path)
+    try:
+        document = yaml.safe_load(target.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError) as error:
+        raise DemonstrationError([Diagnostic(str(target), 0, 0, "SYM001", f"cannot read symbols file: {error}")]) from None
+    if not isinstance(document, dict) or document.get("kind") != "symbols":
+        raise DemonstrationError([Diagnostic(str(target), 1, 1, "SYM002", "expected 'kind: symbols' at the top level", "kind")])
+    if document.get("version") != SYMBOLS_VERSION:
+        raise DemonstrationError([Diagnostic(str(target), 1, 1, "SYM003",
+                                             f"expected 'version: {SYMBOLS_VERSION}', got {document.get('version')!r}", "version")])
+    return document
