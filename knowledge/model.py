@@ -357,14 +357,15 @@ def _build(root: YNode | None, diagnostics: list[Diagnostic], display: str) -> M
             raise ModelError(ctx.diagnostics)
     doc = MODEL_SCHEMA.check(root, "", ctx)
     if doc is INVALID or ctx.diagnostics:
-        raise ModelError(ctx.diagnostics)
+        raise ModelError(sorted(ctx.diagnostics, key=lambda d: (d.line, d.column)))
     if doc["version"] != FORMAT_VERSION:
-        ctx.error(root.get("version").mark if root.get("version") else root.mark, "bad-version", "version",
+        version_node = root.get("version")
+        ctx.error(version_node.mark if version_node is not None else root.mark, "bad-version", "version",
                   f"format version {doc['version']} is not supported; this program reads version {FORMAT_VERSION}")
         raise ModelError(ctx.diagnostics)
     model = _Semantics(doc, ctx).build()
     if ctx.diagnostics or model is None:
-        raise ModelError(ctx.diagnostics)
+        raise ModelError(sorted(ctx.diagnostics, key=lambda d: (d.line, d.column)))
     return model
 
 
@@ -438,7 +439,7 @@ class _Semantics:
                                f"'{pair[0]}' onto '{pair[1]}' already makes '{pairs[pair]}'; "
                                "one pair can make only one compound")
             pairs[pair] = name
-        self._check_cycles(compounds)
+        self._check_cycles(compounds, parts)
 
         # Action classes.
         atomic_names = [n for n, a in actions.items() if a["level"] == "atomic"]
@@ -446,7 +447,7 @@ class _Semantics:
             self._check_action(name, act, actions, groups, atomic_names, agent_types, locations)
 
         # Groups.
-        for gname, members in groups.items():
+        for members in groups.values():
             for m in members:
                 self.ref(m, actions, "action class")
 
@@ -480,7 +481,7 @@ class _Semantics:
                 self.inconsistent(lname.mark, lname.path, f"'{loc}' is a pose; objects lie on surfaces")
             for o in objs:
                 self.ref(o, objects, "object")
-        last = init.get("last") or {}
+        last: LDict = init.get("last") or _empty(init, "initial.last")
         for agent, prev in last.items():
             self.ref(LStr(agent, self.key_mark(last, agent), join("initial.last", agent)), agents, "agent")
             self.ref(prev, actions, "action class")
@@ -500,18 +501,23 @@ class _Semantics:
             return None
         return self._typed(agents, locations, parts, compounds, caps, affs, groups, actions, init, fin)
 
-    def _check_cycles(self, compounds: LDict) -> None:
+    def _check_cycles(self, compounds: LDict, parts: LDict) -> None:
+        """Report each cycle of compounds made from each other once, at its first member."""
         state: dict[str, int] = {}
+        reported: set[frozenset[str]] = set()
 
         def visit(name: str, stack: list[str]) -> None:
-            if name not in compounds:
-                return
-            if state.get(name) == 2:
+            if name not in compounds or name in parts or state.get(name) == 2:
                 return
             if state.get(name) == 1:
-                cycle = stack[stack.index(name):] + [name]
-                self.ctx.error(self.key_mark(compounds, name), "compound-cycle", join("compounds", name),
-                               "compounds are made from each other in a cycle: " + " -> ".join(cycle))
+                cycle = stack[stack.index(name):]
+                if frozenset(cycle) not in reported:
+                    reported.add(frozenset(cycle))
+                    first = min(cycle, key=lambda n: self.key_mark(compounds, n).line)
+                    i = cycle.index(first)
+                    ordered = cycle[i:] + cycle[:i] + [first]
+                    self.ctx.error(self.key_mark(compounds, first), "compound-cycle", join("compounds", first),
+                                   "compounds are made from each other in a cycle: " + " -> ".join(ordered))
                 return
             state[name] = 1
             comp = compounds[name]
@@ -554,7 +560,7 @@ class _Semantics:
                                "a collaborative action needs `roles` (role name -> agent type)")
                 return
             roles = dict(act["roles"])
-            for r, t in act["roles"].items():
+            for t in act["roles"].values():
                 self.ref(t, agent_types, "agent type")
         role_names = list(roles)
         target = act.get("target")
@@ -579,7 +585,7 @@ class _Semantics:
                                   "a collaborative action's prerequisites name the role: {ROLE: [actions]}")
             else:
                 for alt in alternatives:
-                    if isinstance(alt, str):
+                    if isinstance(alt, LStr):
                         self.ref(alt, list(actions) + list(groups), "action class or group")
                         continue
                     for role, names in alt.items():
@@ -625,7 +631,7 @@ class _Semantics:
                     uses.add("target")
                     if not (isinstance(target, str) and target == "location"):
                         self.inconsistent(self.key_mark(step, "at"), join(spath, "at"),
-                                          f"`at: target` needs the action's target to be `location`")
+                                          "`at: target` needs the action's target to be `location`")
                 elif self.ref(at, locations, "location", " (or `target`)"):
                     kind = locations[at]["kind"]
                     if kind != ("surface" if atarget == "location" else "pose"):

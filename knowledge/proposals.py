@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from knowledge.errors import Diagnostic, UsageError, did_you_mean
-from knowledge.model import SELF_ROLE, CompositeAction, Model
+from knowledge.model import CompositeAction, Model
 from knowledge.state import HELD, ProcessState
 
 REASONS = ("capability", "affordance", "combine", "hierarchy", "prerequisite", "hand", "part", "no-effect")
@@ -152,12 +152,50 @@ class _Reject(Exception):
 class _World:
     """The mutable state of one simulated action: objects and who holds them."""
 
-    lying: Counter[tuple[str, str]]  #: (type, surface) -> count
+    lying: dict[tuple[str, str], int]  #: (type, surface) -> count (no zero entries)
     held: dict[str, tuple[str, frozenset[str]]] = field(default_factory=dict)  #: agent -> (type, holders)
+
+    @staticmethod
+    def of(state: ProcessState) -> _World:
+        lying: dict[tuple[str, str], int] = {}
+        held: dict[str, tuple[str, frozenset[str]]] = {}
+        for t, p in state.objects:
+            if p.startswith(HELD):
+                a = p[len(HELD):]
+                held[a] = (t, frozenset({a}))
+            else:
+                lying[(t, p)] = lying.get((t, p), 0) + 1
+        return _World(lying, held)
+
+    def copy(self) -> _World:
+        return _World(dict(self.lying), dict(self.held))
+
+    def surfaces(self, obj: str) -> list[str]:
+        """The surfaces on which an ``obj`` lies, sorted."""
+        index = self.__dict__.get("_surfaces")
+        if index is None:
+            index = {}
+            for t, p in sorted(self.lying):
+                index.setdefault(t, []).append(p)
+            self.__dict__["_surfaces"] = index
+        return index.get(obj, [])
 
     def hand(self, agent: str) -> str | None:
         item = self.held.get(agent)
         return item[0] if item else None
+
+    def take(self, obj: str, surface: str) -> bool:
+        n = self.lying.get((obj, surface), 0)
+        if n < 1:
+            return False
+        if n == 1:
+            del self.lying[(obj, surface)]
+        else:
+            self.lying[(obj, surface)] = n - 1
+        return True
+
+    def put(self, obj: str, surface: str) -> None:
+        self.lying[(obj, surface)] = self.lying.get((obj, surface), 0) + 1
 
 
 class Engine:
@@ -165,10 +203,11 @@ class Engine:
 
     def __init__(self, model: Model):
         self.model = model
+        self._capable_atomic: list[tuple[str, str, str | None]] = []  # (agent, atomic, object)
         self._stages_static = self._count_static()
-        self._static_rejections: list[Rejection] = []
-        self._viable: list[_Candidate] = []
-        self._atomic_candidates: list[tuple[str, str, str | None]] = []  # capable (agent, atomic, object)
+        self._static_rejections: list[Rejection] | None = None  # built on first explain
+        #: (class, roles) -> candidates that pass every model-level check
+        self._viable: dict[tuple[str, tuple[tuple[str, str], ...]], list[_Candidate]] = {}
         self._enumerate()
 
     # -- static analysis -------------------------------------------------------------------
@@ -177,7 +216,6 @@ class Engine:
         m = self.model
         total = capable = 0
         rejected: list[Rejection] = []
-        self._capable_atomic: list[tuple[str, str, str | None]] = []
         for agent in m.agents.values():
             for atom in m.atomic.values():
                 if atom.step_only:
@@ -200,32 +238,67 @@ class Engine:
     def _role_assignments(self, cls: CompositeAction) -> Iterator[tuple[tuple[str, str], ...]]:
         m = self.model
         options = []
-        for role, agent_type in cls.roles:
+        for _role, agent_type in cls.roles:
             options.append([a.name for a in m.agents.values() if agent_type is None or a.type == agent_type])
         for combo in itertools.product(*options):
             if len(set(combo)) == len(combo):
                 yield tuple(zip(cls.role_names, combo, strict=True))
 
-    def _enumerate(self) -> None:
+    def _pairs(self, cls: CompositeAction) -> list[tuple[str, str | None]]:
+        """The (part, target) values worth checking: with an insert step between the two
+        parameters only the pairs that make a compound, otherwise every combination."""
         m = self.model
-        for cls in m.composite.values():
-            parts = m.objects
-            if cls.target is None:
-                targets: Sequence[str | None] = (None,)
-            elif cls.target.kind == "location":
-                targets = m.surfaces
-            else:
-                targets = m.objects
+        for step in cls.steps:
+            if step.do == "insert" and {step.part, step.onto} == {"part", "target"}:
+                if step.part == "part":
+                    return sorted(m.combine)
+                return sorted((onto, ins) for ins, onto in m.combine)
+        if cls.target is None:
+            targets: Sequence[str | None] = (None,)
+        elif cls.target.kind == "location":
+            targets = m.surfaces
+        else:
+            targets = m.objects
+        return [(p, t) for p in m.objects for t in targets]
+
+    def _all_pairs(self, cls: CompositeAction) -> list[tuple[str, str | None]]:
+        m = self.model
+        if cls.target is None:
+            targets: Sequence[str | None] = (None,)
+        elif cls.target.kind == "location":
+            targets = m.surfaces
+        else:
+            targets = m.objects
+        return [(p, t) for p in m.objects for t in targets]
+
+    def _enumerate(self) -> None:
+        for cls in self.model.composite.values():
+            pairs = self._pairs(cls)
             for roles in self._role_assignments(cls):
-                for part in parts:
-                    for target in targets:
+                group = self._viable.setdefault((cls.name, roles), [])
+                for part, target in pairs:
+                    cand = _Candidate(cls, roles, part, target)
+                    try:
+                        self._check_static(cand)
+                    except _Reject:
+                        continue
+                    group.append(cand)
+
+    def static_rejections(self) -> list[Rejection]:
+        """Every candidate that a fact of the model rules out, whatever the state (cached)."""
+        if self._static_rejections is None:
+            out = []
+            for cls in self.model.composite.values():
+                pairs = self._all_pairs(cls)
+                for roles in self._role_assignments(cls):
+                    for part, target in pairs:
                         cand = _Candidate(cls, roles, part, target)
                         try:
                             self._check_static(cand)
                         except _Reject as r:
-                            self._static_rejections.append(Rejection(cand.id, "feasible", r.reason, r.detail))
-                            continue
-                        self._viable.append(cand)
+                            out.append(Rejection(cand.id, "feasible", r.reason, r.detail))
+            self._static_rejections = out
+        return self._static_rejections
 
     def _obj(self, cand: _Candidate, ref: str | None) -> str:
         assert ref is not None
@@ -303,20 +376,49 @@ class Engine:
         """The feasible actions in ``state`` (sorted by id); with ``explain``, every rejection."""
         actions: list[Action] = []
         rejected: list[Rejection] = []
-        for cand in self._viable:
+        on_surface = {t for t, p in state.objects if not p.startswith(HELD)}
+        hands = {p[len(HELD):]: t for t, p in state.objects if p.startswith(HELD)}
+        base = _World.of(state)
+        for group in self._viable.values():
+            if not group:
+                continue
             try:
-                actions.extend(self._bind(cand, state))
+                self._check_prerequisites(group[0], state)
             except _Reject as r:
                 if explain:
-                    rejected.append(Rejection(cand.id, "feasible", r.reason, r.detail))
+                    rejected.extend(Rejection(c.id, "feasible", r.reason, r.detail) for c in group)
+                continue
+            for cand in group:
+                if not explain and not self._may_bind(cand, on_surface, hands):
+                    continue
+                try:
+                    actions.extend(self._bind(cand, state, prerequisites_checked=True, base=base))
+                except _Reject as r:
+                    if explain:
+                        rejected.append(Rejection(cand.id, "feasible", r.reason, r.detail))
         actions.sort(key=lambda a: a.id)
         if explain:
             rejected.extend(self._stages_static[2])
             rejected.extend(self._hierarchy_rejections(actions))
-            rejected.extend(self._static_rejections)
+            rejected.extend(self.static_rejections())
             order = {r: i for i, r in enumerate(REASONS)}
             rejected.sort(key=lambda r: (order[r.reason], r.id))
         return Proposal(state, self.stages(len(actions)), tuple(actions), tuple(rejected))
+
+    @staticmethod
+    def _may_bind(cand: _Candidate, on_surface: set[str], hands: Mapping[str, str]) -> bool:
+        """A cheap necessary condition for :meth:`_bind` to succeed."""
+        agents = dict(cand.roles)
+        for param, value in (("part", cand.part), ("target", cand.target)):
+            binding = getattr(cand.cls, param)
+            if binding is None or binding.kind == "location":
+                continue
+            if binding.kind == "held":
+                if hands.get(agents[str(binding.held_by)]) != value:
+                    return False
+            elif value not in on_surface:
+                return False
+        return True
 
     def _hierarchy_rejections(self, actions: Sequence[Action]) -> list[Rejection]:
         m = self.model
@@ -349,11 +451,14 @@ class Engine:
                                  f"it needs one of {', '.join(sorted(allowed))}")
         raise _Reject("prerequisite", first_failure)
 
-    def _bind(self, cand: _Candidate, state: ProcessState) -> list[Action]:
+    def _bind(self, cand: _Candidate, state: ProcessState, prerequisites_checked: bool = False,
+              base: _World | None = None) -> list[Action]:
         """Every way of carrying out the candidate in ``state`` (usually one), or _Reject."""
-        self._check_prerequisites(cand, state)
+        if not prerequisites_checked:
+            self._check_prerequisites(cand, state)
         cls = cand.cls
         agents = dict(cand.roles)
+        world = base if base is not None else _World.of(state)
         # Where the free parameters come from.
         part_sources: Sequence[str | None] = (None,)
         target_sources: Sequence[str | None] = (None,)
@@ -363,11 +468,11 @@ class Engine:
                 continue
             if binding.kind == "held":
                 holder = agents[str(binding.held_by)]
-                has = state.holding(holder)
+                has = world.hand(holder)
                 if has != value:
                     raise _Reject("part", f"{holder} holds {has}, not {value}" if has else f"{holder} holds nothing")
                 continue
-            surfaces = state.surfaces_of(str(value))
+            surfaces = world.surfaces(str(value))
             if not surfaces:
                 holders = [p[len(HELD):] for t, p in state.objects if t == value]
                 raise _Reject("part", f"{value} is held by {', '.join(holders)}" if holders
@@ -380,7 +485,7 @@ class Engine:
         first: _Reject | None = None
         for ps, ts in itertools.product(part_sources, target_sources):
             try:
-                self._simulate(cand, state, ps, ts)
+                self._simulate(cand, world, ps, ts)
             except _Reject as r:
                 first = first or r
                 continue
@@ -394,17 +499,13 @@ class Engine:
             raise first
         return out
 
-    def _simulate(self, cand: _Candidate, state: ProcessState, part_source: str | None,
-                  target_source: str | None) -> ProcessState:
+    def _simulate(self, cand: _Candidate, base: _World, part_source: str | None,
+                  target_source: str | None) -> _World:
+        """Run the steps on a copy of ``base``; the world after them, or _Reject."""
         m = self.model
         cls = cand.cls
         agents = dict(cand.roles)
-        world = _World(Counter((t, p) for t, p in state.objects if not p.startswith(HELD)))
-        for t, p in state.objects:
-            if p.startswith(HELD):
-                a = p[len(HELD):]
-                world.held[a] = (t, frozenset({a}))
-        # Where the target object lies, if it is a free object parameter.
+        world = base.copy()
         for step in cls.steps:
             agent = agents[step.role]
             obj = self._obj(cand, step.part) if step.part else None
@@ -413,9 +514,8 @@ class Engine:
                     raise _Reject("hand", f"{agent} already holds {world.hand(agent)}")
                 source = part_source if step.part == "part" else target_source
                 assert obj is not None and source is not None
-                if world.lying[(obj, source)] < 1:
+                if not world.take(obj, source):
                     raise _Reject("part", f"no {obj} lies on {source}")
-                world.lying[(obj, source)] -= 1
                 world.held[agent] = (obj, frozenset({agent}))
             elif step.do == "hold":
                 if world.hand(agent) != obj:
@@ -426,7 +526,7 @@ class Engine:
                     raise _Reject("part", f"{agent} does not hold {obj} alone")
                 dest = str(cand.target) if step.at == "target" else str(step.at)
                 del world.held[agent]
-                world.lying[(str(obj), dest)] += 1
+                world.put(str(obj), dest)
             elif step.do == "insert":
                 item = world.held.get(agent)
                 if item is None or item[0] != obj:
@@ -444,10 +544,9 @@ class Engine:
                 else:
                     source = target_source if step.onto == "target" else part_source
                     assert source is not None
-                    if world.lying[(onto, source)] < 1:
+                    if not world.take(onto, source):
                         raise _Reject("part", f"no {onto} lies on {source}")
-                    world.lying[(onto, source)] -= 1
-                    world.lying[(made, source)] += 1
+                    world.put(made, source)
                     del world.held[agent]
             elif step.do == "receive":
                 giver = agents[str(step.source)]
@@ -468,18 +567,22 @@ class Engine:
                 for a in rest:
                     world.held[a] = (item[0], rest)
             # move_to, idle and model-specific atomic classes without effect: nothing changes.
-        objects: list[tuple[str, str]] = [k for k, n in world.lying.items() for _ in range(n)]
-        for a, (t, holders) in world.held.items():
+        for t, holders in world.held.values():
             if len(holders) > 1:
                 raise _Reject("hand", f"{' and '.join(sorted(holders))} both still hold {t}")
-            objects.append((t, HELD + a))
-        new_objects = tuple(sorted(objects))
-        if new_objects == state.objects:
+        if world.lying == base.lying and world.held == base.held:
             raise _Reject("no-effect", "every object would end where it is")
+        return world
+
+    @staticmethod
+    def _next_state(world: _World, state: ProcessState, cand: _Candidate) -> ProcessState:
+        objects = [k for k, n in world.lying.items() for _ in range(n)]
+        objects.extend((t, HELD + a) for a, (t, _) in world.held.items())
         last = dict(state.last)
         for _, a in cand.roles:
-            last[a] = cls.name
-        return ProcessState(new_objects, tuple(sorted(last.items())))
+            last[a] = cand.cls.name
+        return ProcessState(tuple(sorted(objects)), tuple(sorted(last.items())))
+
 
     # -- transitions --------------------------------------------------------------------------
 
@@ -492,7 +595,8 @@ class Engine:
         try:
             self._check_static(cand)
             self._check_prerequisites(cand, state)
-            return self._simulate(cand, state, action.part_source, action.target_source)
+            world = self._simulate(cand, _World.of(state), action.part_source, action.target_source)
+            return self._next_state(world, state, cand)
         except _Reject as r:
             raise InfeasibleAction(action.id, f"{r.reason}: {r.detail}") from None
 
@@ -502,7 +606,8 @@ class Engine:
         found = proposal.by_id().get(action_id)
         if found is not None:
             return found
-        why = {r.id: r for r in self.propose(state, explain=True).rejected}.get(action_id.split("@")[0])
+        base_id = ":".join(part.split("@")[0] for part in action_id.split(":"))
+        why = {r.id: r for r in self.propose(state, explain=True).rejected}.get(base_id)
         if why is not None:
             message = f"'{action_id}' is not feasible in this state: {why.reason}: {why.detail}"
         else:

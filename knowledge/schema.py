@@ -130,13 +130,13 @@ class Name(Spec):
         if ambiguity is not None:
             return ctx.error(
                 node.mark, "yaml11-ambiguity", path,
-                f"'{node.raw}' is read by YAML 1.1 as the {ambiguity}; expected a {self.what}: "
+                f"'{node.raw}' is read by YAML 1.1 as the {ambiguity}; expected {_a(self.what)}: "
                 f"quote it (\"{node.raw}\") if the text is meant",
             )
         if node.tag != "str":
             return ctx.error(
                 node.mark, "wrong-type", path,
-                f"expected a {self.what}, found {_found(node)}"
+                f"expected {_a(self.what)}, found {_found(node)}"
                 + (f": quote it (\"{node.raw}\") if the text is meant" if node.plain and node.raw else ""),
             )
         text = node.raw

@@ -3,7 +3,8 @@ actions, explored breadth first.
 
 Reported figures (see ``docs/model.md``, "The state space"):
 
-- ``states``, ``transitions`` (feasible actions over all reachable states), ``final_states``,
+- ``states``, ``configurations`` (distinct arrangements of the objects, ignoring the agents'
+  previous actions), ``transitions`` (feasible actions over all reachable states), ``final_states``,
   ``dead_ends`` (non-final states with no feasible action);
 - ``shortest``: a shortest action sequence from the initial state to a final state;
 - ``longest``: the longest of the shortest sequences to each final state (the final state
@@ -72,6 +73,7 @@ class StateSpace:
     def summary(self) -> dict[str, Any]:
         out: dict[str, Any] = {
             "states": len(self.states),
+            "configurations": len({st.objects for st in self.states}),
             "transitions": len(self.edges),
             "final_states": len(self.final),
             "dead_ends": len(self.dead_ends),

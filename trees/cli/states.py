@@ -41,7 +41,8 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(summary)
         return 0
-    print(f"{model.name}: {summary['states']} states, {summary['transitions']} transitions, "
+    print(f"{model.name}: {summary['states']} states ({summary['configurations']} arrangements of the objects), "
+          f"{summary['transitions']} transitions, "
           f"{summary['final_states']} final states, {summary['dead_ends']} dead ends"
           + (", with cycles" if summary["cyclic"] else ""))
     for label in ("shortest", "longest"):

@@ -1,0 +1,204 @@
+"""The proposal engine on the heater example: stage counts, each rejection reason, each step's
+effect and the prerequisites."""
+
+from __future__ import annotations
+
+import pytest
+
+from knowledge.errors import UsageError
+from knowledge.model import load_model
+from knowledge.proposals import REASONS, Engine, InfeasibleAction, engine_for
+from knowledge.state import ProcessState
+
+
+@pytest.fixture(scope="module")
+def engine() -> Engine:
+    return engine_for(load_model("heater"))
+
+
+def ids(engine: Engine, state: ProcessState) -> list[str]:
+    return [a.id for a in engine.propose(state).actions]
+
+
+def after(engine: Engine, *steps: str) -> ProcessState:
+    return engine.run(list(steps))
+
+
+def test_initial_stage_counts(engine: Engine) -> None:
+    p = engine.propose(ProcessState.initial(engine.model))
+    assert (p.stages.all, p.stages.capable) == (72, 33)
+    assert p.stages.feasible == len(p.actions) == 13
+    assert p.stages.feasible <= 18
+
+
+def test_counts_follow_the_model_not_constants() -> None:
+    text = open(load_model("heater").source).read().replace(
+        "  tray:   {human: [pick, place, insert, hold, receive], robot: [pick, place, insert, hold]}",
+        "  tray:   {human: [pick, place, insert, hold, receive]}")
+    from knowledge.model import load_model_text
+    model = load_model_text(text)
+    p = engine_for(model).propose(ProcessState.initial(model))
+    assert (p.stages.all, p.stages.capable) == (72, 29)
+
+
+def test_initial_proposals(engine: Engine) -> None:
+    assert ids(engine, ProcessState.initial(engine.model)) == [
+        "human:pick_and_hold:base", "human:pick_and_hold:ring", "human:pick_and_hold:tray",
+        "human:pick_and_place:base:fixture", "human:pick_and_place:ring:fixture",
+        "human:pick_and_place:tray:fixture",
+        "robot:pick_and_hold:heater", "robot:pick_and_hold:ring", "robot:pick_and_hold:tray",
+        "robot:pick_and_insert:heater:base",
+        "robot:pick_and_place:heater:fixture", "robot:pick_and_place:ring:fixture",
+        "robot:pick_and_place:tray:fixture",
+    ]
+
+
+def test_after_the_human_holds_the_base(engine: Engine) -> None:
+    s = after(engine, "human:pick_and_hold:base")
+    assert s.holding("human") == "base"
+    assert ids(engine, s) == [
+        "human:place_held:base:fixture", "human:place_held:base:table",
+        "robot:pick_and_hold:heater", "robot:pick_and_hold:ring", "robot:pick_and_hold:tray",
+        "robot:pick_and_place:heater:fixture", "robot:pick_and_place:ring:fixture",
+        "robot:pick_and_place:tray:fixture",
+    ]
+
+
+def test_after_the_robot_holds_the_heater_collaboration_opens(engine: Engine) -> None:
+    s = after(engine, "human:pick_and_hold:base", "robot:pick_and_hold:heater")
+    assert ids(engine, s) == [
+        "human:place_held:base:fixture", "human:place_held:base:table",
+        "robot+human:mount:heater:base",
+        "robot:place_held:heater:fixture", "robot:place_held:heater:table",
+    ]
+
+
+def rejection(engine: Engine, state: ProcessState, cid: str) -> tuple[str, str, str]:
+    found = {r.id: r for r in engine.propose(state, explain=True).rejected}
+    r = found[cid]
+    return r.stage, r.reason, r.detail
+
+
+def test_every_rejection_reason(engine: Engine) -> None:
+    s0 = ProcessState.initial(engine.model)
+    assert rejection(engine, s0, "robot:receive:ring") == ("capable", "capability", "a robot (robot) cannot receive")
+    assert rejection(engine, s0, "human:pick:heater") == (
+        "capable", "affordance", "heater does not support pick by a human")
+    assert rejection(engine, s0, "human:pick:base") == (
+        "feasible", "hierarchy",
+        "atomic actions are only steps of basic and collaborative ones; it is a step of "
+        "human:pick_and_hold:base, human:pick_and_place:base:fixture")
+    assert rejection(engine, s0, "human:pick_and_insert:base:ring") == (
+        "feasible", "combine", "base onto ring makes no compound")
+    assert rejection(engine, s0, "robot+human:mount:heater:base") == (
+        "feasible", "prerequisite",
+        "robot's previous action is idle; it needs one of pick_and_hold")
+    assert rejection(engine, s0, "human:pick_and_insert:ring:heater+base") == (
+        "feasible", "part", "there is no heater+base")
+    assert rejection(engine, s0, "human:pick_and_place:base:table") == (
+        "feasible", "no-effect", "every object would end where it is")
+    held = after(engine, "human:pick_and_hold:base", "robot:pick_and_hold:heater", "robot+human:mount:heater:base")
+    # The robot holds heater+base; its prerequisite (after mount) allows a pick, its hand does not.
+    assert rejection(engine, held, "robot:pick_and_hold:ring") == ("feasible", "hand", "robot already holds heater+base")
+    assert rejection(engine, held, "robot:place_held:heater+base:fixture") == (
+        "feasible", "affordance", "heater+base does not support place by a robot (robot)")
+    reasons = {r.reason for r in engine.propose(held, explain=True).rejected}
+    reasons |= {r.reason for r in engine.propose(s0, explain=True).rejected}
+    assert reasons == set(REASONS)
+
+
+def test_every_candidate_is_either_proposed_or_rejected_once(engine: Engine) -> None:
+    s = after(engine, "human:pick_and_hold:base")
+    p = engine.propose(s, explain=True)
+    rejected = [r.id for r in p.rejected]
+    assert len(rejected) == len(set(rejected))
+    assert not set(rejected) & {a.id for a in p.actions}
+    atomic = [r for r in p.rejected if r.stage == "capable" or r.reason == "hierarchy"]
+    assert len(atomic) == p.stages.all
+
+
+def test_step_effects(engine: Engine) -> None:
+    m = engine.model
+    s = ProcessState.initial(m)
+    # pick + place: the part moves
+    s1 = engine.run(["human:pick_and_place:base:fixture"], s)
+    assert ("base", "fixture") in s1.objects and ("base", "table") not in s1.objects
+    # pick + hold: the agent holds it
+    s2 = engine.run(["robot:pick_and_hold:ring"], s1)
+    assert s2.holding("robot") == "ring"
+    # insert onto a part on a surface: the compound lies there, the hand is free
+    s3 = engine.run(["robot:place_held:ring:table", "robot:pick_and_insert:heater:base"], s2)
+    assert ("heater+base", "fixture") in s3.objects and s3.holding("robot") is None
+    # receive + release: the part changes hands inside a handover, then is inserted
+    s4 = engine.run(["robot:pick_and_hold:ring", "robot+human:handover_and_insert:ring:heater+base"], s3)
+    assert ("heater+base+ring", "fixture") in s4.objects
+    assert s4.holding("robot") is None and s4.holding("human") is None
+    assert s4.last_of == {"human": "handover_and_insert", "robot": "handover_and_insert"}
+    # insert onto a held part, then release: the holder keeps the compound
+    s5 = engine.run(["human:pick_and_hold:base", "robot:pick_and_hold:heater", "robot+human:mount:heater:base"])
+    assert s5.holding("robot") == "heater+base" and s5.holding("human") is None
+    s6 = engine.run(["robot+human:pick_and_mount:ring:heater+base"], s5)
+    assert s6.holding("robot") == "heater+base+ring"
+    s7 = engine.run(["robot:place_held:heater+base+ring:fixture", "human:pick_and_insert:tray:heater+base+ring"], s6)
+    assert s7.is_final(m)
+
+
+def test_prerequisites_are_unions_of_alternatives(engine: Engine) -> None:
+    # place_held needs the previous action in the `holding` group: after pick_and_hold it is offered ...
+    s = after(engine, "robot:pick_and_hold:tray")
+    assert "robot:place_held:tray:fixture" in ids(engine, s)
+    # ... and mount's alternative needs both agents after pick_and_hold.
+    s = after(engine, "robot:pick_and_hold:heater", "human:pick_and_hold:base")
+    assert "robot+human:mount:heater:base" in ids(engine, s)
+    s = after(engine, "robot:pick_and_hold:heater", "human:pick_and_place:base:fixture")
+    assert rejection(engine, s, "robot+human:mount:heater:base")[1] == "prerequisite"
+
+
+def test_apply_refuses_infeasible_actions(engine: Engine) -> None:
+    s0 = ProcessState.initial(engine.model)
+    action = engine.action(s0, "robot:pick_and_hold:heater")
+    s1 = engine.apply(s0, action)
+    with pytest.raises(InfeasibleAction, match="prerequisite: robot's previous action is pick_and_hold"):
+        engine.apply(s1, engine.action(s0, "robot:pick_and_hold:ring"))
+
+
+def test_unknown_and_infeasible_ids_are_usage_errors(engine: Engine) -> None:
+    s0 = ProcessState.initial(engine.model)
+    with pytest.raises(UsageError, match="did you mean 'robot:pick_and_hold:heater'"):
+        engine.action(s0, "robot:pick_and_hold:heatr")
+    with pytest.raises(UsageError, match="not feasible in this state: prerequisite"):
+        engine.action(s0, "robot+human:mount:heater:base")
+
+
+def test_state_keys_round_trip(engine: Engine) -> None:
+    s = after(engine, "human:pick_and_hold:base", "robot:pick_and_hold:heater")
+    assert s.key == "base@held:human,heater@held:robot,ring@table,tray@table|human=pick_and_hold,robot=pick_and_hold"
+    assert ProcessState.from_key(s.key) == s
+    with pytest.raises(ValueError):
+        ProcessState.from_key("b@table,a@table|x=idle")
+
+
+def test_ambiguous_sources_get_distinct_ids() -> None:
+    from knowledge.model import load_model_text
+    text = open(load_model("heater").source).read().replace(
+        "objects: {table: [base, heater, ring, tray]}", "objects: {table: [base, heater, ring], fixture: [ring, tray]}")
+    model = load_model_text(text)
+    e = engine_for(model)
+    got = [a.id for a in e.propose(ProcessState.initial(model)).actions if ":pick_and_hold:ring" in a.id]
+    assert got == ["human:pick_and_hold:ring@fixture", "human:pick_and_hold:ring@table",
+                   "robot:pick_and_hold:ring@fixture", "robot:pick_and_hold:ring@table"]
+    s = e.run(["human:pick_and_hold:ring@fixture"])
+    assert ("ring", "table") in s.objects and ("ring", "held:human") in s.objects
+
+
+def test_several_robots() -> None:
+    from knowledge.model import load_model_text
+    text = open(load_model("heater").source).read().replace(
+        "  robot: {type: robot}\n", "  robot: {type: robot}\n  robot2: {type: robot}\n")
+    model = load_model_text(text)
+    e = engine_for(model)
+    p = e.propose(ProcessState.initial(model))
+    assert p.stages.all == 3 * 36
+    assert "robot2:pick_and_hold:heater" in {a.id for a in p.actions}
+    s = e.run(["human:pick_and_hold:base", "robot2:pick_and_hold:heater"])
+    assert "robot2+human:mount:heater:base" in ids(e, s)

@@ -1,0 +1,34 @@
+from __future__ import annotations
+
+from knowledge.generated import chain_model
+from knowledge.model import load_model
+from knowledge.proposals import engine_for
+from knowledge.state import ProcessState
+from knowledge.statespace import explore
+
+
+def test_heater_state_space() -> None:
+    model = load_model("heater")
+    space = explore(model)
+    s = space.summary()
+    assert s["states"] == len({st.key for st in space.states}) == 835
+    assert s["dead_ends"] == 0 and s["cyclic"] is True
+    assert s["final_states"] == 48
+    assert s["configurations"] == 141
+    assert s["shortest"]["length"] == 3 and s["longest"]["length"] == 7
+    # the reported sequences really lead from the initial state to a final state
+    engine = engine_for(model)
+    for key in ("shortest", "longest"):
+        assert engine.run(s[key]["actions"]).is_final(model)
+    # every edge is a feasible action of its source state
+    for a, aid, b in space.edges[:500]:
+        state = space.states[a]
+        assert engine.apply(state, engine.action(state, aid)) == space.states[b]
+
+
+def test_chain_models_reach_their_final_state() -> None:
+    for n in (3, 4):
+        model = chain_model(n, 2, seed=n)
+        space = explore(model)
+        assert space.final, f"chain {n}: no final state reachable"
+        assert ProcessState.initial(model) == space.states[0]

@@ -1,0 +1,5 @@
+import sys
+
+from trees.cli import main
+
+sys.exit(main())
