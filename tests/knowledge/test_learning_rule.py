@@ -33,7 +33,7 @@ def teach(profile: Profile, actions: list[str], start: str = "s0") -> list[str]:
 
 def rollout(profile: Profile, start: str = "s0", limit: int = 50) -> list[str]:
     """Follow the greedy policy through PROCESS until a final state (or nothing is known)."""
-    state, actions = start, []
+    state, actions = start, list[str]()
     while state not in FINAL and len(actions) < limit:
         action = profile.greedy(state)
         if action is None:

@@ -151,15 +151,14 @@ def test_stale_temporary_files_are_swept_at_start_and_nothing_else(tmp_path: Pat
 
 
 def _save_forever(path: Path, ready: int) -> None:
-    """Child process: teach and undo in a loop through the store, forever."""
+    """Child process: teach a step and undo it, in a loop through the store, forever (the
+    file keeps its size)."""
     store = PolicyStore(path, "heater", "anna")
     store.load()  # parsed once: from here on, the loop is almost all saving
     os.write(ready, b"r")
     i = 0
     while True:
-        change = store.teach(f"s{i % 7}", f"a{i % 3}", f"s{(i + 1) % 7}", episode=None)
-        if i % 3 == 2:
-            store.undo(change)
+        store.undo(store.teach(f"s{i % 7}", f"a{i % 3}", f"s{(i + 1) % 7}"))
         i += 1
 
 
@@ -197,7 +196,7 @@ def _kill_during(child_main, rng: np.random.Generator, kills: int, check) -> dic
 def test_100_kill_9_during_saves_leave_no_corrupt_file(tmp_path: Path) -> None:
     path = policy_path(tmp_path, "heater", "anna")
     store = PolicyStore(path, "heater", "anna")
-    for i in range(40):  # a file of a realistic size (~ 10 kB)
+    for i in range(12):  # a small file: parsing it is slow in pure Python
         store.teach(f"s{i % 7}", f"a{i % 3}", f"s{(i + 1) % 7}")
     seen: list[int] = []
 
@@ -213,7 +212,7 @@ def test_100_kill_9_during_saves_leave_no_corrupt_file(tmp_path: Path) -> None:
     stats = _kill_during(lambda ready: _save_forever(path, ready), np.random.default_rng(6), 100, check)
     print(f"kill -9 during atomic saves: {stats}, updates reached {seen[-1] if seen else None}")
     assert stats["corrupt"] == 0
-    assert seen == sorted(seen) and seen[-1] > 40  # the children did save, and nothing went back
+    assert seen == sorted(seen) and seen[-1] > 50  # the children did save, nothing went back
     assert stats["stray_temp"] > 0  # some kills did land inside a save ...
     PolicyStore(path, "heater", "anna")  # ... and the next start sweeps what they left
     assert temp_files(path) == []
