@@ -104,6 +104,8 @@ class Kinematics:
         # Chain for the vectorised FK: joint placements, axes, TCP placement in the last joint.
         self._M_parent_joint = [self.model.jointPlacements[i].homogeneous for i in range(1, self.dof + 1)]
         self._axes = [_axis_of(self.model.joints[i]) for i in range(1, self.dof + 1)]
+        self._skew = [np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]]) for k in self._axes]
+        self._outer = [np.outer(k, k) for k in self._axes]
         if parent != self.dof:
             raise ValueError("the TCP must hang on the last joint of a serial chain")
         self._M_last_tcp = placement.homogeneous
@@ -151,28 +153,33 @@ class Kinematics:
         """TCP linear velocity [m/s] in base axes at ``q`` [rad], ``dq`` [rad/s]."""
         return self.jacobian(q)[:3] @ as_vector("dq", dq, self.dof)
 
-    def _chain(self, qs: NDArray[np.float64]) -> tuple[list[NDArray[np.float64]], NDArray[np.float64]]:
-        """Vectorised chain: joint frames (after rotation) and TCP transforms for ``qs`` (N, dof)."""
+    def _chain(
+        self, qs: NDArray[np.float64]
+    ) -> tuple[list[tuple[NDArray[np.float64], NDArray[np.float64]]], NDArray[np.float64], NDArray[np.float64]]:
+        """Vectorised chain for ``qs`` (N, dof): per joint (axis in base (N,3), origin (N,3)),
+        then the TCP rotation (N,3,3) and position (N,3)."""
         n = qs.shape[0]
-        T = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
-        frames = []
+        R = np.broadcast_to(np.eye(3), (n, 3, 3)).reshape(n * 3, 3)  # stacked rows: one gemm per product
+        p = np.zeros((n, 3))
+        joints = []
         for i in range(self.dof):
-            T = T @ self._M_parent_joint[i]
-            k = self._axes[i]
-            K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-            s = np.sin(qs[:, i])[:, None, None]
-            c = np.cos(qs[:, i])[:, None, None]
-            R = np.eye(3) + s * K + (1.0 - c) * (K @ K)
-            Tj = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
-            Tj[:, :3, :3] = R
-            T = T @ Tj
-            frames.append(T)
-        return frames, T @ self._M_last_tcp
+            M = self._M_parent_joint[i]
+            p = p + (R @ M[:3, 3]).reshape(n, 3)
+            R = R @ M[:3, :3]
+            K, kk = self._skew[i], self._outer[i]
+            c = np.repeat(np.cos(qs[:, i]), 3)[:, None]
+            s = np.repeat(np.sin(qs[:, i]), 3)[:, None]
+            axis = (R @ self._axes[i]).reshape(n, 3)
+            # Rodrigues: R Rot(k, q) = c R + s R [k]x + (1 - c) R k k^T.
+            R = c * R + s * (R @ K) + (1.0 - c) * (R @ kk)
+            joints.append((axis, p))
+        M = self._M_last_tcp
+        return joints, (R @ M[:3, :3]).reshape(n, 3, 3), p + (R @ M[:3, 3]).reshape(n, 3)
 
     def tcp_positions(self, qs: NDArray[np.float64]) -> NDArray[np.float64]:
         """TCP positions (N, 3) [m] in the base frame for joint samples ``qs`` (N, dof) [rad]."""
-        _, T = self._chain(np.atleast_2d(qs))
-        return T[:, :3, 3]
+        _, _, p = self._chain(np.atleast_2d(qs))
+        return p
 
     def tcp_velocities(self, qs: NDArray[np.float64], dqs: NDArray[np.float64]) -> NDArray[np.float64]:
         """TCP linear velocities (N, 3) [m/s] for samples ``qs`` [rad], ``dqs`` [rad/s] (N, dof).
@@ -181,12 +188,14 @@ class Kinematics:
         """
         qs = np.atleast_2d(qs)
         dqs = np.atleast_2d(dqs)
-        frames, T = self._chain(qs)
-        p_tcp = T[:, :3, 3]
+        joints, _, p_tcp = self._chain(qs)
         v = np.zeros_like(p_tcp)
-        for i, Ti in enumerate(frames):
-            a = Ti[:, :3, :3] @ self._axes[i]
-            v += dqs[:, i : i + 1] * np.cross(a, p_tcp - Ti[:, :3, 3])
+        for i, (a, o) in enumerate(joints):
+            r = p_tcp - o
+            w = dqs[:, i]
+            v[:, 0] += w * (a[:, 1] * r[:, 2] - a[:, 2] * r[:, 1])
+            v[:, 1] += w * (a[:, 2] * r[:, 0] - a[:, 0] * r[:, 2])
+            v[:, 2] += w * (a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0])
         return v
 
     # ------------------------------------------------------------------ IK

@@ -85,6 +85,12 @@ class TimeScaler:
             hi = min(hi, max(a, b))
         return lo, hi
 
+    def _advance(self, sigma_new: float) -> float:
+        if sigma_new >= 1.0 - 1e-12 and self.sigma >= 1.0 - 1e-12:
+            # Unscaled: land on the planned sample grid exactly.
+            return min(self.tau + self.period_s, self.traj.duration_s)
+        return min(self.tau + 0.5 * (self.sigma + sigma_new) * self.period_s, self.traj.duration_s)
+
     def step(self, scale: float) -> ScaledSample:
         """Advance one control period towards ``scale`` in [0, 1] and return the command."""
         target = float(np.clip(scale, 0.0, 1.0))
@@ -102,11 +108,15 @@ class TimeScaler:
             dsigma = float(np.clip(dsigma, min(lo, 0.0), max(hi, 0.0)))
         else:
             dsigma = 0.0
-        sigma_new = float(np.clip(self.sigma + dsigma * self.period_s, 0.0, 1.0))
-        tau_new = min(self.tau + 0.5 * (self.sigma + sigma_new) * self.period_s, self.traj.duration_s)
-        if sigma_new >= 1.0 - 1e-12 and self.sigma >= 1.0 - 1e-12:
-            # Unscaled: land on the planned sample grid exactly.
-            tau_new = min(self.tau + self.period_s, self.traj.duration_s)
+        # Check the command where it lands (tau moves during the period): halve the change of
+        # sigma until the joint accelerations there are within the limits.
+        for shrink in (1.0, 0.5, 0.25, 0.125, 0.0):
+            sigma_new = float(np.clip(self.sigma + shrink * dsigma * self.period_s, 0.0, 1.0))
+            tau_new = self._advance(sigma_new)
+            _, dq, ddq = self.traj.evaluate(np.array([tau_new]))
+            acc = ddq[0] * sigma_new**2 + dq[0] * (sigma_new - self.sigma) / self.period_s
+            if np.all(np.abs(acc) <= self.a_max / PLAN_LIMIT_FRACTION):
+                break
         self.dsigma = (sigma_new - self.sigma) / self.period_s
         self.sigma = sigma_new
         self.tau = tau_new

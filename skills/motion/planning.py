@@ -24,6 +24,10 @@ from skills.motion.verify import verify
 
 #: ruckig: at most this many duration stretches to bring the TCP speed under its limit.
 TOOL_SPEED_ITERATIONS = 12
+#: ruckig: the TCP speed is probed on this coarser grid while stretching [s] ...
+TOOL_SPEED_PROBE_PERIOD_S = 0.008
+#: ... aiming this much below the planning limit so that the finer verification passes.
+TOOL_SPEED_PROBE_MARGIN = 0.995
 #: ruckig: floor of a stretched joint speed limit [rad/s] (ruckig needs > 0).
 MIN_VELOCITY_LIMIT = 1e-3
 #: toppra: grid points per unit of normalised path length, and the minimum.
@@ -116,6 +120,9 @@ def plan_point_to_point(
     a0 = np.zeros(n) if ddq_start is None else as_vector("ddq_start", ddq_start, n)
     _check_in_limits("q_start", q0, limits)
     _check_in_limits("q_goal", q1, limits)
+    v_tool0 = float(np.linalg.norm(kin.tcp_velocities(q0[None], v0[None])[0]))
+    if v_tool0 > limits.tool_speed:
+        raise InvalidInputError("dq_start", f"a TCP speed of {v_tool0:.3f} m/s", f"<= {limits.tool_speed} m/s")
     plan = limits.scaled(PLAN_LIMIT_FRACTION)
     t_wall = time.perf_counter()
     otg = ruckig.Ruckig(n)
@@ -137,15 +144,15 @@ def plan_point_to_point(
             raise PlanningError("ruckig", str(result))
         duration = float(rtraj.duration)
         evaluate = _ruckig_evaluator(rtraj, n)
-        ts = sample_times(duration)
+        ts = sample_times(duration, TOOL_SPEED_PROBE_PERIOD_S)
         qs, dqs, _ = evaluate(ts)
         peak = float(np.linalg.norm(kin.tcp_velocities(qs, dqs), axis=1).max())
-        if peak <= plan.tool_speed:
+        if peak <= plan.tool_speed * TOOL_SPEED_PROBE_MARGIN:
             break
         # Too fast at the tool: lower each joint's speed limit to its own peak speed times the
         # excess ratio. With phase synchronisation the TCP speed scales with the joint speeds,
         # and the accelerations stay time-optimal under the reduced speed.
-        factor = plan.tool_speed / peak * 0.998
+        factor = plan.tool_speed * TOOL_SPEED_PROBE_MARGIN / peak * 0.998
         peak_dq = np.abs(dqs).max(axis=0)
         inp.max_velocity = np.maximum(
             np.minimum(np.array(inp.max_velocity), peak_dq) * factor, MIN_VELOCITY_LIMIT
