@@ -346,9 +346,11 @@ def _fail(path: Path, line: int, column: int, code: str, message: str) -> None:
 def _read_times(path: Path, n_frames: int) -> FloatArray:
     text = _read_text(path)
     times: list[float] = []
+    last_line = 0
     for number, line in enumerate(text.splitlines(), start=1):
         if not line.strip():
             continue
+        last_line = number
         parts = line.split()
         try:
             if len(parts) != 2:
@@ -367,7 +369,7 @@ def _read_times(path: Path, n_frames: int) -> FloatArray:
                   f"timestamp {stamp!r} s does not increase (previous {times[-1]!r} s)")
         times.append(stamp)
     if len(times) != n_frames:
-        _fail(path, 0, 0, "DEM011",
+        _fail(path, last_line, 1, "DEM011",
               f"{len(times)} timestamps for {n_frames} frames of poses.dat")
     return np.asarray(times, dtype=float)
 

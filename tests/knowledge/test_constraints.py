@@ -1,0 +1,113 @@
+"""Constraint detection on synthetic demonstrations with known ground truth, and the CLI."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from knowledge.demonstrations import data, detect, generate, train
+from knowledge.demonstrations.evaluation import score
+from knowledge.demonstrations.recording import body_poses
+from knowledge.demonstrations.synthetic import truth_transforms
+from knowledge.errors import DemonstrationError
+from trees.cli.constraints import register
+
+# Measured with the small test model below on the held-out demonstrations of this file
+# (seed 11): CRF frame F1 0.96-0.99 per product, the threshold baseline 0.66-0.95.
+CRF_F1_AT_LEAST = 0.90
+CRF_BEATS_BASELINE_BY = 0.05
+
+
+@pytest.fixture(scope="module")
+def model(tmp_path_factory):
+    rng = np.random.default_rng(1234)
+    demos = [generate("chair", rng), generate("toolbox", rng), generate("toolbox", rng)]
+    return train(demos, tmp_path_factory.mktemp("model") / "test.crfsuite", max_iterations=40)
+
+
+@pytest.fixture(scope="module")
+def held_out():
+    rng = np.random.default_rng(11)
+    return [generate(p, rng) for p in ("chair", "bench", "toolbox")]
+
+
+def test_crf_detects_ground_truth_and_beats_threshold(model, held_out):
+    for demo in held_out:
+        rec = demo.recording()
+        bodies = body_poses(rec)
+        crf = score(detect(bodies, model, "crf", start_frame=rec.reset_frame), demo.truth, rec.n_frames, rec.reset_frame)
+        base = score(detect(bodies, model, "threshold", start_frame=rec.reset_frame), demo.truth, rec.n_frames, rec.reset_frame)
+        assert crf.f1 >= CRF_F1_AT_LEAST, (demo.product.name, crf.f1)
+        assert crf.f1 >= base.f1 + CRF_BEATS_BASELINE_BY or base.f1 > 0.9, (demo.product.name, crf.f1, base.f1)
+        assert crf.events_matched >= 0.6 * crf.events_true
+
+
+def test_estimated_transform_matches_truth(model, held_out):
+    demo = held_out[0]  # the chair
+    rec = demo.recording()
+    found = {(p.a, p.b): p for p in detect(body_poses(rec), model, start_frame=rec.reset_frame)}
+    true = truth_transforms(demo)
+    for att in demo.truth.attachments:
+        from knowledge.demonstrations.synthetic import pair_key
+
+        pair = pair_key(att.parent, att.child)
+        got = found[pair].transform
+        assert got is not None
+        T_true = true[pair][-1]
+        error_m = np.linalg.norm(got.matrix()[:3, 3] - T_true[:3, 3])
+        assert error_m < 0.005, (pair, error_m)
+        assert max(got.position_std_m) < 0.01
+
+
+def _run(argv, capsys):
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    register(parser.add_subparsers())
+    args = parser.parse_args(argv)
+    status = args.func(args)
+    return status, capsys.readouterr()
+
+
+def test_cli_json_on_a_synthetic_recording(model, tmp_path, capsys):
+    demo = generate("toolbox", np.random.default_rng(21))
+    folder = demo.write(tmp_path / "rec")
+    status, out = _run(["constraints", str(folder), "--json", "--model", model.crf_path], capsys)
+    assert status == 0
+    doc = json.loads(out.out)
+    pairs = {(p["a"], p["b"]): p for p in doc["pairs"]}
+    assert set(pairs) >= {("/human/lh", "/toolbox/side_left"), ("/toolbox/side_front", "/toolbox/side_left")}
+    joined = pairs[("/toolbox/side_front", "/toolbox/side_left")]
+    true_first = demo.truth.intervals[("/toolbox/side_front", "/toolbox/side_left")][-1][0]
+    first, last = max(joined["intervals"], key=lambda s: s[1] - s[0])
+    assert abs(first - true_first) < 60 and last == demo.n_frames - 1
+    assert len(joined["transform"]["quaternion_wxyz"]) == 4
+    assert "pair" in out.err  # progress on stderr
+
+
+def test_cli_table_and_timeline(model, tmp_path, capsys):
+    folder = generate("toolbox", np.random.default_rng(22)).write(tmp_path / "rec")
+    status, out = _run(["constraints", str(folder), "--out", str(tmp_path / "out"), "--model", model.crf_path], capsys)
+    assert status == 0
+    assert "/toolbox/side_front" in out.out
+    assert (tmp_path / "out" / "rec-constraints.png").stat().st_size > 1000
+
+
+def test_cli_bad_recording(model, tmp_path, capsys):
+    (tmp_path / "rec").mkdir()
+    with pytest.raises(DemonstrationError) as info:
+        _run(["constraints", str(tmp_path / "rec"), "--model", model.crf_path], capsys)
+    assert info.value.codes == ["DEM001", "DEM001", "DEM001"]
+
+
+@pytest.mark.skipif(data.toolbox_recording() is None, reason=f"3rdHand data not found in {data.data_dir()} (set ${data.ENV_VAR})")
+def test_cli_on_the_real_recording(model, capsys):
+    status, out = _run(["constraints", str(data.toolbox_recording()), "--json", "--model", model.crf_path], capsys)
+    assert status == 0
+    doc = json.loads(out.out)
+    assert doc["frames"] == 6375 and doc["reset_frame"] > 0
+    joined = next(p for p in doc["pairs"] if p["a"] == "/toolbox/side_front")
+    assert joined["intervals"] and joined["intervals"][-1][1] == 6374  # joined until the end
+    assert all(p["a"].startswith("/human/") for p in doc["pairs"] if p["kind"] == "hand-part")

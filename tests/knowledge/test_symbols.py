@@ -1,0 +1,55 @@
+"""Clustering constraints into symbols recovers the true slots of synthetic chairs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from knowledge.demonstrations import ConstraintInstance, cluster, generate, read_symbols, write_symbols
+from knowledge.errors import DemonstrationError
+
+
+@pytest.fixture(scope="module")
+def chairs():
+    rng = np.random.default_rng(5)
+    return [generate("chair", rng) for _ in range(3)]
+
+
+def _instances(chairs):
+    return [ConstraintInstance(f"chair-{i}", a.parent, a.child, a.frame, a.T_parent_child)
+            for i, d in enumerate(chairs) for a in d.truth.attachments]
+
+
+def test_clusters_are_the_true_slots(chairs):
+    slot = {(f"chair-{i}", a.child): a.slot for i, d in enumerate(chairs) for a in d.truth.attachments}
+    symbols = cluster(_instances(chairs))
+    assert len(symbols) == 5
+    for s in symbols:
+        assert s.support == 3
+        assert len({slot[(m.demo, m.child)] for m in s.members}) == 1
+        assert max(s.position_std_m) < 0.005
+
+
+def test_symbols_yaml_roundtrip(chairs, tmp_path):
+    path = write_symbols(tmp_path / "symbols.yaml", cluster(_instances(chairs)))
+    doc = read_symbols(path)
+    assert doc["kind"] == "symbols" and doc["version"] == 1
+    assert [s["id"] for s in doc["symbols"]] == ["C1", "C2", "C3", "C4", "C5"]
+    assert doc["symbols"][0]["child_types"] == {"back": 3}
+    facts = doc["relations"][0]["facts"]
+    assert len(facts) == 5 and facts[0]["predicate"] == "is_constraint"
+    assert [f["frame"] for f in facts] == sorted(f["frame"] for f in facts)
+
+
+def test_wrong_kind_is_rejected(tmp_path):
+    path = tmp_path / "x.yaml"
+    path.write_text("kind: plan\nversion: 1\n")
+    with pytest.raises(DemonstrationError) as info:
+        read_symbols(path)
+    assert str(info.value) == f"{path}:1:1: SYM002: kind: expected 'kind: symbols' at the top level"
+
+
+def test_one_symbol_when_all_alike():
+    T = np.eye(4)
+    instances = [ConstraintInstance(f"d{i}", "/a/x", "/a/y", i, T) for i in range(4)]
+    assert len(cluster(instances)) == 1
