@@ -167,7 +167,8 @@ class Step:
 
 @dataclass
 class Episode:
-    """One taught sequence.  ``final`` is set when the teacher marked its last state final."""
+    """One taught sequence.  ``id`` is the update number of its first step; ``final`` is set
+    when the teacher marked its last state final."""
 
     id: int
     steps: list[Step] = field(default_factory=list)
@@ -332,10 +333,11 @@ class Profile:
 
     def mark_final(self, state: str, *, episode: int | None = None) -> Change:
         """Mark ``state`` final (the process is complete there): it will not be bootstrapped
-        from.  With ``episode``, that episode is marked as having reached a final state."""
+        from.  With ``episode`` (an existing episode's id), that episode is marked as having
+        reached a final state."""
         ep_final_before = False
-        if episode is not None:
-            ep, _ = self._episode_for(episode)
+        ep = self.episode(episode) if episode is not None else None
+        if ep is not None:
             ep_final_before = ep.final
             ep.final = True
         final_before = state in self.final
@@ -363,7 +365,9 @@ class Profile:
                 return found, False
             new_id = episode
         else:
-            new_id = max((ep.id for ep in self.episodes), default=0) + 1
+            # The update number of its first step: unique for ever, also across sessions and
+            # after undo, so that a session never continues another session's episode.
+            new_id = self.updates + 1
         ep = Episode(new_id)
         self.episodes.append(ep)
         return ep, True

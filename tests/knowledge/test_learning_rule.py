@@ -166,8 +166,9 @@ def test_undo_restores_exactly() -> None:
     teach(q, A)
     teach(q, B)
     before = q.snapshot()
-    q.update("s0", A[0], "s1", descriptions={"s0": "all parts on the table"})
-    q.mark_final("s1", episode=3)
+    change = q.update("s0", A[0], "s1", descriptions={"s0": "all parts on the table"})
+    assert change.episode == 7 and change.new_episode  # the update number of its first step
+    q.mark_final("s1", episode=change.episode)
     assert q.snapshot() != before
     assert q.undo() is not None
     assert q.undo() is not None

@@ -32,11 +32,11 @@ BASE = dump_policy(small_profile())
 
 def test_dump_then_parse_gives_the_same_profile() -> None:
     q = small_profile()
-    q.update(S0, "robot:pick_and_hold:ring", S1)
+    episode = q.update(S0, "robot:pick_and_hold:ring", S1).episode
     for _ in range(30):  # tiny values: 0.25**30 needs an exponent
-        q.update(S1, "human:wait", S1)
-        q.update(S1, "robot:pick_and_hold:ring", S1)
-    q.mark_final(S1, episode=2)
+        q.update(S1, "human:wait", S1, episode=episode)
+        q.update(S1, "robot:pick_and_hold:ring", S1, episode=episode)
+    q.mark_final(S1, episode=episode)
     back = parse_policy(dump_policy(q), FILE)
     assert back.snapshot() == q.snapshot()
     assert back.updates == q.updates
