@@ -363,6 +363,8 @@ def perception_events(before: PerceivedState, after: PerceivedState) -> tuple[Pe
                 events.append(PerceptionEvent(after.t, "picked", d.place[len(HELD):], d.type, old.place))
             elif old.place.startswith(HELD):
                 events.append(PerceptionEvent(after.t, "placed", old.place[len(HELD):], d.type, d.place))
+            else:  # moved between surfaces while nobody was seen holding it
+                events.append(PerceptionEvent(after.t, "placed", "", d.type, d.place))
             continue
         # A new combination: which two earlier objects make it up?
         parts = [o for k, o in prev.items() if k < key]

@@ -108,15 +108,15 @@ class HumanLayout:
     ``position`` is the point [m] on the work-surface plane in front of the chest; the human
     faces along ``facing`` (a unit vector in the xy-plane).  Shoulders sit ``shoulder_height``
     [m] above it and ``shoulder_half_width`` [m] to each side; a hand reaches at most ``reach``
-    [m] from its shoulder; at rest each hand is ``rest_forward`` [m] in front of the body and
+    [m] from its shoulder (an arm of about 0.7 m and a lean of the torso); at rest each hand is ``rest_forward`` [m] in front of the body and
     ``rest_height`` [m] above the surface.
     """
 
-    position: tuple[float, float, float] = (1.05, -0.15, 0.0)
+    position: tuple[float, float, float] = (1.10, -0.15, 0.0)
     facing: tuple[float, float] = (-1.0, 0.0)
     shoulder_height: float = 0.45
     shoulder_half_width: float = 0.19
-    reach: float = 0.80
+    reach: float = 0.90
     rest_forward: float = 0.22
     rest_height: float = 0.12
     head_height: float = 0.70

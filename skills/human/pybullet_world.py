@@ -85,6 +85,10 @@ class PyBulletWorld:
     def release(self, name: str) -> None:
         body = self.bodies[name]
         pybullet.resetBaseVelocity(body, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=self.cid)
+        # A body moved by reset may still be asleep: wake it so that it falls if unsupported.
+        pybullet.changeDynamics(
+            body, -1, activationState=pybullet.ACTIVATION_STATE_WAKE_UP, physicsClientId=self.cid
+        )
 
     def attach(self, child: str, parent: str) -> None:
         self.detach(child)
