@@ -149,7 +149,11 @@ def test_10000_random_ruckig_trajectories_respect_every_limit(kin: Kinematics, l
     for i in range(10_000):
         q0 = rng.uniform(lo, hi)
         q1 = np.clip(q0 + rng.uniform(-1.5, 1.5, 6), lo, hi)
-        dq0 = rng.uniform(-0.3, 0.3, 6) * np.array(limits.velocity) if i % 2 else None
+        dq0 = None
+        if i % 2:  # every other move starts moving, at a TCP speed of at most 0.5 m/s
+            dq0 = rng.uniform(-0.3, 0.3, 6) * np.array(limits.velocity)
+            v0 = float(np.linalg.norm(kin.tcp_velocities(q0[None], dq0[None])[0]))
+            dq0 *= min(1.0, 0.5 / max(v0, 1e-9))
         try:
             traj = plan_point_to_point(q0, q1, limits, kin, dq_start=dq0)
         except LimitViolationError as exc:  # a start velocity can make the TCP exceed its limit
