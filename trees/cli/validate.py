@@ -14,6 +14,8 @@ from knowledge.yamlio import load_file
 #: File kind (the top-level `kind:` key) -> "module:function" that loads and validates it.
 LOADERS: dict[str, str] = {
     "model": "knowledge.model:load_model",
+    "policy": "knowledge.policy:load_policy",
+    "recipe": "knowledge.recipe:load_recipe",
 }
 
 

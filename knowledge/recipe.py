@@ -1,0 +1,175 @@
+"""Recipes: hand-authored processes, a list of basic and collaborative actions with their
+parameters, checked against a model when they are loaded.
+
+::
+
+    kind: recipe
+    version: 1
+    name: heater-by-hand
+    model: heater                 # an embedded model's name, or a path relative to this file
+    steps:
+      - pick_and_place: {agent: human, part: base, target: fixture}
+      - pick_and_insert: {agent: robot, part: heater, target: base}
+      - handover_and_insert: {giver: robot, taker: human, part: ring, target: heater+base}
+
+Each step names an action class of the model and binds its roles (``agent`` for a basic
+action, the role names for a collaborative one), its ``part`` and its ``target``.  Loading
+checks every name (with "did you mean ...?") and then that each step is feasible in the state
+that the previous steps lead to, from the model's initial state: a recipe that cannot run is
+rejected before anything moves, with the line of the offending step.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from knowledge.errors import Diagnostic, RecipeError, did_you_mean, one_of
+from knowledge.model import OBJECT_NAME_RE, SELF_ROLE, Model, load_model
+from knowledge.proposals import Action, engine_for
+from knowledge.schema import INVALID, Ctx, Field, LDict, ListOf, LStr, MapOf, Name, Number, Record, Text, join
+from knowledge.state import ProcessState
+from knowledge.yamlio import load_file
+
+FORMAT_VERSION = 1
+
+_STEP = MapOf(MapOf(Name("name", OBJECT_NAME_RE), key=Name("parameter")), key=Name("action class name"),
+              min_len=1)
+
+RECIPE_SCHEMA = Record({
+    "kind": Field(Name("file kind", choices=("recipe",)), required=True, doc="always `recipe`"),
+    "version": Field(Number(integer=True, minimum=1),
+                     required=True, doc=f"format version ({FORMAT_VERSION})"),
+    "name": Field(Name("recipe name"), required=True, doc="the recipe's name"),
+    "title": Field(Text(), doc="a one-line title"),
+    "description": Field(Text(), doc="free text"),
+    "model": Field(Text(), required=True, doc="embedded model name, or a model file path relative to the recipe"),
+    "steps": Field(ListOf(_STEP, min_len=1), required=True,
+                   doc="the actions in order: `- ACTION: {agent|ROLE: AGENT, part: OBJECT, target: OBJECT|LOCATION}`"),
+}, what="recipe")
+
+
+@dataclass(frozen=True)
+class RecipeStep:
+    action: Action
+    line: int
+
+
+@dataclass(frozen=True)
+class Recipe:
+    name: str
+    title: str
+    source: str
+    model: Model
+    steps: tuple[RecipeStep, ...]
+    final: ProcessState  #: the state the steps lead to
+
+    @property
+    def actions(self) -> tuple[Action, ...]:
+        return tuple(s.action for s in self.steps)
+
+
+def load_recipe(path: str | os.PathLike[str]) -> Recipe:
+    """Load a recipe and check it against its model; raises :class:`RecipeError`."""
+    root, diagnostics, display = load_file(path)
+    if root is None:
+        raise RecipeError(diagnostics)
+    ctx = Ctx(display, list(diagnostics))
+    doc = RECIPE_SCHEMA.check(root, "", ctx)
+    if doc is INVALID or ctx.diagnostics:
+        raise RecipeError(sorted(ctx.diagnostics, key=lambda d: (d.line, d.column)))
+    if doc["version"] != FORMAT_VERSION:
+        node = root.get("version")
+        assert node is not None
+        ctx.error(node.mark, "bad-version", "version",
+                  f"format version {doc['version']} is not supported; this program reads version {FORMAT_VERSION}")
+        raise RecipeError(ctx.diagnostics)
+    model_node = root.get("model")
+    assert model_node is not None
+    model = _load_model_of(str(doc["model"]), Path(path), ctx, model_node.mark)
+    steps = _check_steps(model, doc["steps"], ctx)
+    if ctx.diagnostics:
+        raise RecipeError(ctx.diagnostics)
+    state = ProcessState.initial(model)
+    engine = engine_for(model)
+    for step in steps:
+        state = engine.apply(state, step.action)
+    if not state.is_final(model):
+        ctx.error(root.mark, "not-final", "steps",
+                  f"the steps end in state {state.key}, which is not the model's final state")
+        raise RecipeError(ctx.diagnostics)
+    return Recipe(str(doc["name"]), doc.get("title", ""), display, model, tuple(steps), state)
+
+
+def _load_model_of(ref: str, recipe_path: Path, ctx: Ctx, mark: object) -> Model:
+    from knowledge.errors import InputError
+
+    candidate = recipe_path.parent / ref
+    try:
+        return load_model(candidate if candidate.suffix in (".yaml", ".yml") else ref)
+    except InputError as error:
+        # A bad model is reported as it is; an unknown name at the recipe's `model:` line.
+        if error.codes == ["unknown-model"]:
+            from knowledge.yamlio import Mark
+            assert isinstance(mark, Mark)
+            ctx.error(mark, "dangling-reference", "model", error.diagnostics[0].message)
+            raise RecipeError(ctx.diagnostics) from None
+        raise
+
+
+def _check_steps(model: Model, steps: list[LDict], ctx: Ctx) -> list[RecipeStep]:
+    engine = engine_for(model)
+    state = ProcessState.initial(model)
+    out: list[RecipeStep] = []
+    for i, step in enumerate(steps):
+        path = join("steps", i)
+        (name, params), = step.items()
+        name_mark = step.key_marks[name]
+        cls = model.composite.get(name)
+        if cls is None:
+            level = model.atomic.get(name)
+            hint = (" (an atomic action; recipes list basic and collaborative ones)" if level is not None
+                    else did_you_mean(name, model.composite))
+            ctx.error(name_mark, "unknown-skill", join(path, name),
+                      f"no skill named '{name}'; expected one of {one_of(model.composite)}{hint}")
+            return out
+        roles = {}
+        expected = ["agent" if r == SELF_ROLE else r for r in cls.role_names] + ["part"]
+        if cls.target is not None:
+            expected.append("target")
+        for key in params:
+            if key not in expected:
+                ctx.error(params.key_marks[key], "unknown-key", join(join(path, name), key),
+                          f"'{name}' takes {', '.join(expected)}; '{key}' is not one of them" + did_you_mean(key, expected))
+        for key in expected:
+            if key not in params:
+                ctx.error(step.mark, "missing-key", join(join(path, name), key), f"'{name}' needs '{key}'")
+        if ctx.diagnostics:
+            return out
+        for role in cls.role_names:
+            agent: LStr = params["agent" if role == SELF_ROLE else role]
+            if agent not in model.agents:
+                ctx.error(agent.mark, "dangling-reference", agent.path,
+                          f"no agent named '{agent}'; expected one of {one_of(model.agents)}" + did_you_mean(agent, model.agents))
+                return out
+            roles[role] = str(agent)
+        part: LStr = params["part"]
+        target: LStr | None = params.get("target")
+        aid = "+".join(roles[r] for r in cls.role_names) + f":{name}:{part}" + (f":{target}" if target else "")
+        proposal = engine.propose(state)
+        matches = [a for a in proposal.actions if a.id.split("@")[0] == aid or _strip_sources(a.id) == aid]
+        if not matches:
+            why = {r.id: r for r in engine.propose(state, explain=True).rejected}.get(aid)
+            reason = f"{why.reason}: {why.detail}" if why else "not an action of this model"
+            ctx.error(name_mark, "infeasible-step", join(path, name),
+                      f"step {i + 1} ({aid}) cannot run after the steps before it: {reason} (state {state.key})")
+            return out
+        action = matches[0]
+        out.append(RecipeStep(action, name_mark.line))
+        state = engine.apply(state, action)
+    return out
+
+
+def _strip_sources(action_id: str) -> str:
+    return ":".join(part.split("@")[0] for part in action_id.split(":"))

@@ -1,0 +1,65 @@
+"""Recipes: the shipped heater recipe, and each way a recipe can be wrong."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from knowledge.errors import RecipeError
+from knowledge.recipe import load_recipe
+
+ROOT = Path(__file__).resolve().parents[2]
+HEATER = (ROOT / "recipes" / "heater.yaml").read_text()
+
+
+def test_shipped_heater_recipe_reaches_the_final_state() -> None:
+    recipe = load_recipe(ROOT / "recipes" / "heater.yaml")
+    assert [a.id for a in recipe.actions] == [
+        "human:pick_and_place:base:fixture",
+        "robot:pick_and_insert:heater:base",
+        "robot:pick_and_hold:ring",
+        "robot+human:handover_and_insert:ring:heater+base",
+        "human:pick_and_insert:tray:heater+base+ring",
+    ]
+    assert recipe.final.is_final(recipe.model)
+    assert {a.level for a in recipe.actions} == {"basic", "collaborative"}
+
+
+def errors_of(tmp_path: Path, text: str) -> list[str]:
+    path = tmp_path / "r.yaml"
+    path.write_text(text)
+    with pytest.raises(RecipeError) as info:
+        load_recipe(path)
+    return [str(d).replace(str(path), "r.yaml") for d in info.value.diagnostics]
+
+
+@pytest.mark.parametrize(("old", "new", "expected"), [
+    ("pick_and_insert: {agent: robot, part: heater", "pick_and_insrt: {agent: robot, part: heater",
+     "r.yaml:11:5: unknown-skill: steps[1].pick_and_insrt: no skill named 'pick_and_insrt'; expected one of "
+     "handover_and_insert, handover_and_place, insert_held, mount, pick_and_hold, pick_and_insert, pick_and_mount, "
+     "pick_and_place, place_held; did you mean 'pick_and_insert'?"),
+    ("{agent: robot, part: heater, target: base}", "{agnt: robot, part: heater, target: base}",
+     "r.yaml:11:23: unknown-key: steps[1].pick_and_insert.agnt: 'pick_and_insert' takes agent, part, target; "
+     "'agnt' is not one of them; did you mean 'agent'?"),
+    ("{agent: robot, part: heater, target: base}", "{agent: robt, part: heater, target: base}",
+     "r.yaml:11:30: dangling-reference: steps[1].pick_and_insert.agent: no agent named 'robt'; expected one of "
+     "human, robot; did you mean 'robot'?"),
+    ("part: ring, target: heater+base}", "part: tray, target: heater+base}",
+     "r.yaml:13:5: infeasible-step: steps[3].handover_and_insert: step 4 "
+     "(robot+human:handover_and_insert:tray:heater+base) cannot run after the steps before it: combine: tray onto "
+     "heater+base makes no compound (state heater+base@fixture,ring@held:robot,tray@table|human=pick_and_place,"
+     "robot=pick_and_hold)"),
+    ("model: heater", "model: heatr",
+     "r.yaml:8:8: dangling-reference: model: no embedded model named 'heatr' and no such file; embedded models: "
+     "heater; did you mean 'heater'?"),
+    ("  - pick_and_insert: {agent: human, part: tray, target: heater+base+ring}\n", "",
+     "r.yaml:4:1: not-final: steps: the steps end in state heater+base+ring@fixture,tray@table|"
+     "human=handover_and_insert,robot=handover_and_insert, which is not the model's final state"),
+    ("kind: recipe", "kind: recipe\nkind: recipe",
+     "r.yaml:5:1: duplicate-key: key 'kind' appears twice in this mapping (first at line 4); "
+     "YAML would silently keep only the last one"),
+])
+def test_recipe_errors(tmp_path: Path, old: str, new: str, expected: str) -> None:
+    assert old in HEATER
+    assert errors_of(tmp_path, HEATER.replace(old, new, 1))[0] == expected
