@@ -25,10 +25,23 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from knowledge.errors import Diagnostic, RecipeError, did_you_mean, one_of
+from knowledge.errors import RecipeError, did_you_mean, one_of
 from knowledge.model import OBJECT_NAME_RE, SELF_ROLE, Model, load_model
 from knowledge.proposals import Action, engine_for
-from knowledge.schema import INVALID, Ctx, Field, LDict, ListOf, LStr, MapOf, Name, Number, Record, Text, join
+from knowledge.schema import (
+    INVALID,
+    Ctx,
+    Field,
+    LDict,
+    ListOf,
+    LStr,
+    MapOf,
+    Name,
+    Number,
+    Record,
+    Text,
+    join,
+)
 from knowledge.state import ProcessState
 from knowledge.yamlio import load_file
 
