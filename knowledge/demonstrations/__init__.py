@@ -14,7 +14,13 @@ from knowledge.demonstrations.detection import (
     load_model,
     train,
 )
-from knowledge.demonstrations.recording import Bodies, Recording, body_poses, read_recording, write_recording
+from knowledge.demonstrations.recording import (
+    Bodies,
+    Recording,
+    body_poses,
+    read_recording,
+    write_recording,
+)
 from knowledge.demonstrations.symbols import (
     ConstraintInstance,
     Symbol,

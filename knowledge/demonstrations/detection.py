@@ -35,11 +35,16 @@ import numpy as np
 from knowledge.demonstrations.features import (
     BASELINE_WINDOW,
     FEATURES_VERSION,
-    PairFeatures,
     crf_items,
     pair_features,
 )
-from knowledge.demonstrations.geometry import FloatArray, invert, matrix_to_quat, mean_rotation, rotation_angle
+from knowledge.demonstrations.geometry import (
+    FloatArray,
+    invert,
+    matrix_to_quat,
+    mean_rotation,
+    rotation_angle,
+)
 from knowledge.demonstrations.recording import Bodies, body_poses, runs
 
 #: The CRF labels every STRIDE-th frame [frames].

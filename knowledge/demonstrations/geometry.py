@@ -7,7 +7,7 @@ homogeneous 4x4 matrix ``T_world_body`` [m]; arrays of poses are ``(..., 4, 4)``
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
 
@@ -80,7 +80,7 @@ def invert(t: FloatArray) -> FloatArray:
     return make_pose(p, r)
 
 
-def axis_angle(axis: FloatArray, angle_rad: float) -> FloatArray:
+def axis_angle(axis: ArrayLike, angle_rad: float) -> FloatArray:
     """Rotation matrix about ``axis`` by ``angle_rad`` [rad] (Rodrigues)."""
     a = np.asarray(axis, dtype=float)
     return rotation_vector(a / np.linalg.norm(a) * angle_rad)

@@ -24,7 +24,12 @@ import numpy as np
 import yaml
 
 from knowledge.demonstrations.detection import PairConstraint
-from knowledge.demonstrations.geometry import FloatArray, matrix_to_quat, mean_rotation, rotation_angle
+from knowledge.demonstrations.geometry import (
+    FloatArray,
+    matrix_to_quat,
+    mean_rotation,
+    rotation_angle,
+)
 from knowledge.errors import DemonstrationError, Diagnostic
 
 #: Weight of the rotation-matrix entries against positions in the clustering [m].

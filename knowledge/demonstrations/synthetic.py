@@ -35,8 +35,8 @@ from knowledge.demonstrations.geometry import (
     axis_angle,
     invert,
     make_pose,
-    pose_to_7,
     pose_from_7,
+    pose_to_7,
     quat_to_matrix,
     rotation_vector,
     slerp_matrix,
@@ -576,6 +576,12 @@ def _tracker_reset(rows: FloatArray, rng: np.random.Generator, times: FloatArray
     return out
 
 
+def _find(parent: dict[str, str], x: str) -> str:
+    while parent[x] != x:
+        x = parent[x]
+    return x
+
+
 def _truth(scene: _Scene, spec: Product, n_frames: int, reset_frame: int) -> GroundTruth:
     bodies = list(HANDS) + list(spec.parts)
     pairs = [pair_key(a, b) for i, a in enumerate(bodies) for b in bodies[i + 1 :]
@@ -585,17 +591,10 @@ def _truth(scene: _Scene, spec: Product, n_frames: int, reset_frame: int) -> Gro
         if not edges:
             continue
         parent = {b: b for b in bodies}
-
-        def find(x: str) -> str:
-            while parent[x] != x:
-                parent[x] = parent[parent[x]]
-                x = parent[x]
-            return x
-
         for a, b in edges:
-            parent[find(a)] = find(b)
+            parent[_find(parent, a)] = _find(parent, b)
         for p in pairs:
-            if find(p[0]) == find(p[1]):
+            if _find(parent, p[0]) == _find(parent, p[1]):
                 labels[p][f] = True
     intervals = {p: runs(m) for p, m in labels.items()}
     return GroundTruth(intervals, tuple(scene.attachments), reset_frame)

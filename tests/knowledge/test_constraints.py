@@ -15,7 +15,7 @@ from knowledge.errors import DemonstrationError
 from trees.cli.constraints import register
 
 # Measured with the small test model below on the held-out demonstrations of this file
-# (seed 11): CRF frame F1 0.96-0.99 per product, the threshold baseline 0.66-0.95.
+# (seed 11): CRF frame F1 0.975-0.990 per product, the threshold baseline 0.685-0.952.
 CRF_F1_AT_LEAST = 0.90
 CRF_BEATS_BASELINE_BY = 0.05
 

@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from knowledge.demonstrations import ConstraintInstance, cluster, generate, read_symbols, write_symbols
+from knowledge.demonstrations import (
+    ConstraintInstance,
+    cluster,
+    generate,
+    read_symbols,
+    write_symbols,
+)
 from knowledge.errors import DemonstrationError
 
 
