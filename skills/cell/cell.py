@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import tempfile
+from collections.abc import Generator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 import pybullet
@@ -196,6 +197,11 @@ class PickPlaceResult:
 def _R_world_tool_down() -> NDArray[np.float64]:
     """Tool z pointing down, finger axis (tool y) along world x."""
     return np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+
+
+T = TypeVar("T")
+#: A motion as a generator: yields once per control period, returns its result.
+Steps = Generator[None, None, T]
 
 
 class Cell:
@@ -389,14 +395,14 @@ class Cell:
             self.p.stepSimulation()
         self.sim_time_s += CONTROL_PERIOD_S
 
-    def hold(self, duration_s: float) -> None:
+    def hold_steps(self, duration_s: float) -> Steps[None]:
         """Keep the arm at its last command for ``duration_s`` of sim time [s]."""
         for _ in range(int(round(duration_s / CONTROL_PERIOD_S))):
             self._send(self._q_cmd, np.zeros(6))
-            self._control_period()
+            yield
 
     # ------------------------------------------------------------------ execution
-    def execute(self, traj: Trajectory) -> ExecutionReport:
+    def execute_steps(self, traj: Trajectory) -> Steps[ExecutionReport]:
         """Run a verified trajectory with the joint trajectory controller at 125 Hz.
 
         Each control period: the monitors give the speed scale (their minimum), the actors
@@ -437,7 +443,7 @@ class Cell:
             cmd = scaler.step(scale)
             self._q_cmd, self._dq_cmd = cmd.q, cmd.dq
             self._send(cmd.q, cmd.dq)
-            self._control_period()
+            yield
             q, dq = self.joint_state()
             track = max(track, float(np.abs(q - cmd.q).max()))
             p_meas = self.kin.tcp_positions(q[None])[0]
@@ -476,18 +482,18 @@ class Cell:
         T[:3, 3] = as_vector("position", position, 3)
         return T
 
-    def move_joints(self, q_goal: NDArray[np.float64] | tuple[float, ...]) -> ExecutionReport:
+    def move_joints_steps(self, q_goal: NDArray[np.float64] | tuple[float, ...]) -> Steps[ExecutionReport]:
         """Point-to-point move (ruckig, verified) from the measured joints to ``q_goal`` [rad]."""
         q_now, _ = self.joint_state()
-        return self.execute(plan_point_to_point(q_now, q_goal, self.limits, self.kin))
+        return (yield from self.execute_steps(plan_point_to_point(q_now, q_goal, self.limits, self.kin)))
 
-    def move_through(self, positions: list[NDArray[np.float64]]) -> ExecutionReport:
+    def move_through_steps(self, positions: list[NDArray[np.float64]]) -> Steps[ExecutionReport]:
         """A toppra path through TCP positions [m] (tool down), each solved by IK from the last."""
         q_now, _ = self.joint_state()
         wps = [q_now]
         for p in positions:
             wps.append(self.ik_world(self.tcp_target(p), wps[-1]))
-        return self.execute(plan_path(np.array(wps), self.limits, self.kin))
+        return (yield from self.execute_steps(plan_path(np.array(wps), self.limits, self.kin)))
 
     def _line(self, a: NDArray[np.float64], b: NDArray[np.float64]) -> list[NDArray[np.float64]]:
         return [a + (b - a) * k / (DESCENT_POINTS - 1) for k in range(1, DESCENT_POINTS)]
@@ -497,7 +503,7 @@ class Cell:
         h = self.part_types[part].size[2]
         return max(h / 2.0, GRIPPER.tip_to_tcp + 0.003)
 
-    def set_gripper(self, gap_m: float) -> float:
+    def set_gripper_steps(self, gap_m: float) -> Steps[float]:
         """Command the finger gap [m], hold the arm until the fingers stop; return the gap [m]."""
         self._gap_cmd = float(np.clip(gap_m, 0.0, GRIPPER.max_gap))
         last = self.finger_gap()
@@ -505,7 +511,7 @@ class Cell:
         still = 0
         while self.sim_time_s < t_end:
             self._send(self._q_cmd, np.zeros(6))
-            self._control_period()
+            yield
             gap = self.finger_gap()
             still = still + 1 if abs(gap - last) < 1e-5 else 0
             last = gap
@@ -530,7 +536,7 @@ class Cell:
             reasons.append(f"finger gap {gap * 1000:.1f} mm, part width {width * 1000:.1f} mm")
         return GraspResult(not reasons, part, gap, width, contact[0], contact[1], "; ".join(reasons))
 
-    def pick(self, part: str, at: NDArray[np.float64] | tuple[float, ...] | None = None) -> PickPlaceResult:
+    def pick_steps(self, part: str, at: NDArray[np.float64] | tuple[float, ...] | None = None) -> Steps[PickPlaceResult]:
         """Pick ``part`` from where it is believed to be (``at``, bottom centre [m]; default:
         where the simulator has it). Fails (ok=False) when the grasp does not hold the part."""
         if part not in self.part_ids:
@@ -544,24 +550,24 @@ class Cell:
         grasp = base + np.array([0.0, 0.0, self._grasp_height(part)])
         above = grasp + np.array([0.0, 0.0, APPROACH_HEIGHT_M])
         reports = []
-        self.set_gripper(GRIPPER.max_gap)
-        reports.append(self.move_through([above]))
-        reports.append(self.move_through(self._line(above, grasp)))
-        self.set_gripper(0.0)
+        (yield from self.set_gripper_steps(GRIPPER.max_gap))
+        reports.append((yield from self.move_through_steps([above])))
+        reports.append((yield from self.move_through_steps(self._line(above, grasp))))
+        (yield from self.set_gripper_steps(0.0))
         result = self.check_grasp(part)
         if not result.ok:
-            self.set_gripper(GRIPPER.max_gap)
-            reports.append(self.move_through(self._line(grasp, above)))
+            (yield from self.set_gripper_steps(GRIPPER.max_gap))
+            reports.append((yield from self.move_through_steps(self._line(grasp, above))))
             return PickPlaceResult(False, part, "grasp failed: " + result.reason, result, tuple(reports))
         self._attach(part)
-        reports.append(self.move_through(self._line(grasp, above)))
+        reports.append((yield from self.move_through_steps(self._line(grasp, above))))
         still = self.check_grasp(part)
         if not still.ok:
             self._detach()
             return PickPlaceResult(False, part, "part slipped while lifting: " + still.reason, still, tuple(reports))
         return PickPlaceResult(True, part, "", result, tuple(reports))
 
-    def place(self, bottom_center: NDArray[np.float64] | tuple[float, ...]) -> PickPlaceResult:
+    def place_steps(self, bottom_center: NDArray[np.float64] | tuple[float, ...]) -> Steps[PickPlaceResult]:
         """Put the held part down with its bottom centre at ``bottom_center`` [m] and retreat."""
         if self._held is None:
             return PickPlaceResult(False, "", "not holding a part", None)
@@ -574,20 +580,76 @@ class Cell:
         high = max(TRANSFER_HEIGHT_M, p_now[2], above[2])
         lift = np.array([p_now[0], p_now[1], high])
         over = np.array([above[0], above[1], high])
-        reports = [self.move_through([lift, over, above]), self.move_through(self._line(above, release))]
+        reports = [(yield from self.move_through_steps([lift, over, above])), (yield from self.move_through_steps(self._line(above, release)))]
         self._detach()
-        self.set_gripper(GRIPPER.max_gap)
-        reports.append(self.move_through(self._line(release, above)))
-        self.hold(0.2)
+        (yield from self.set_gripper_steps(GRIPPER.max_gap))
+        reports.append((yield from self.move_through_steps(self._line(release, above))))
+        (yield from self.hold_steps(0.2))
         return PickPlaceResult(True, part, "", None, tuple(reports))
+
+    def pick_and_place_steps(self, part: str, bottom_center: NDArray[np.float64] | tuple[float, ...]) -> Steps[PickPlaceResult]:
+        """Pick ``part`` where it lies and place it at ``bottom_center`` [m]."""
+        picked = (yield from self.pick_steps(part))
+        if not picked.ok:
+            return picked
+        placed = (yield from self.place_steps(bottom_center))
+        return PickPlaceResult(placed.ok, part, placed.reason, picked.grasp, picked.reports + placed.reports)
+
+    # ------------------------------------------------------------------ blocking forms
+    # Every motion exists as a generator (``*_steps``) that sets the commands of one control
+    # period and yields; whoever drives it runs ``step()`` after each yield.  The methods below
+    # drive one to its end on their own; a runner that ticks a behaviour tree drives several
+    # (the robot's and the human's) side by side, one control period per tick.
+
+    def step(self) -> None:
+        """Advance the cell by one control period: actors, then 4 physics steps."""
+        self._control_period()
+
+    def step_idle(self) -> None:
+        """One control period with the arm holding its last command."""
+        self._send(self._q_cmd, np.zeros(6))
+        self._control_period()
+
+    def drive(self, steps: Steps[T]) -> T:
+        """Run a ``*_steps`` generator to its end, stepping the cell after each yield."""
+        while True:
+            try:
+                next(steps)
+            except StopIteration as stop:
+                return stop.value  # type: ignore[no-any-return]
+            self._control_period()
+
+    def hold(self, duration_s: float) -> None:
+        """Keep the arm at its last command for ``duration_s`` of sim time [s]."""
+        self.drive(self.hold_steps(duration_s))
+
+    def execute(self, traj: Trajectory) -> ExecutionReport:
+        """Run a verified trajectory (see :meth:`execute_steps`)."""
+        return self.drive(self.execute_steps(traj))
+
+    def move_joints(self, q_goal: NDArray[np.float64] | tuple[float, ...]) -> ExecutionReport:
+        """Point-to-point move (ruckig, verified) from the measured joints to ``q_goal`` [rad]."""
+        return self.drive(self.move_joints_steps(q_goal))
+
+    def move_through(self, positions: list[NDArray[np.float64]]) -> ExecutionReport:
+        """A toppra path through TCP positions [m] (tool down)."""
+        return self.drive(self.move_through_steps(positions))
+
+    def set_gripper(self, gap_m: float) -> float:
+        """Command the finger gap [m] and wait until the fingers stop; return the gap [m]."""
+        return self.drive(self.set_gripper_steps(gap_m))
+
+    def pick(self, part: str, at: NDArray[np.float64] | tuple[float, ...] | None = None) -> PickPlaceResult:
+        """Pick ``part`` (see :meth:`pick_steps`)."""
+        return self.drive(self.pick_steps(part, at))
+
+    def place(self, bottom_center: NDArray[np.float64] | tuple[float, ...]) -> PickPlaceResult:
+        """Place the held part (see :meth:`place_steps`)."""
+        return self.drive(self.place_steps(bottom_center))
 
     def pick_and_place(self, part: str, bottom_center: NDArray[np.float64] | tuple[float, ...]) -> PickPlaceResult:
         """Pick ``part`` where it lies and place it at ``bottom_center`` [m]."""
-        picked = self.pick(part)
-        if not picked.ok:
-            return picked
-        placed = self.place(bottom_center)
-        return PickPlaceResult(placed.ok, part, placed.reason, picked.grasp, picked.reports + placed.reports)
+        return self.drive(self.pick_and_place_steps(part, bottom_center))
 
     @property
     def held_part(self) -> str | None:
