@@ -138,8 +138,14 @@ class BtcppRun:
     errors: list[BaseException] = field(default_factory=list)
 
     def tick(self) -> str:
-        """Tick the tree once (``Tree.tick_once``); the root's status name."""
-        status = self.tree.tick_once()
+        """Tick the root exactly once (``Tree.tick_exactly_once``); the root's status name.
+
+        Not ``tick_once``: that one ticks again at once while a node has emitted the wake-up
+        signal, which BehaviorTree.CPP's Retry and Repeat emit after every completed attempt,
+        and a tree that retries forever then never returns from it.  One call here is one
+        py_trees ``tick_once``.
+        """
+        status = self.tree.tick_exactly_once()
         if self.errors:
             raise self.errors[0]
         return str(status.name)
