@@ -500,13 +500,16 @@ class Engine:
         return out
 
     def _simulate(self, cand: _Candidate, base: _World, part_source: str | None,
-                  target_source: str | None) -> _World:
-        """Run the steps on a copy of ``base``; the world after them, or _Reject."""
+                  target_source: str | None, trace: list[_World] | None = None) -> _World:
+        """Run the steps on a copy of ``base``; the world after them, or _Reject.  With
+        ``trace``, the world after each step is appended to it."""
         m = self.model
         cls = cand.cls
         agents = dict(cand.roles)
         world = base.copy()
         for step in cls.steps:
+            if trace is not None and step is not cls.steps[0]:
+                trace.append(world.copy())
             agent = agents[step.role]
             obj = self._obj(cand, step.part) if step.part else None
             if step.do == "pick":
@@ -567,6 +570,8 @@ class Engine:
                 for a in rest:
                     world.held[a] = (item[0], rest)
             # move_to, idle and model-specific atomic classes without effect: nothing changes.
+        if trace is not None:
+            trace.append(world.copy())
         for t, holders in world.held.values():
             if len(holders) > 1:
                 raise _Reject("hand", f"{' and '.join(sorted(holders))} both still hold {t}")
@@ -600,6 +605,30 @@ class Engine:
         except _Reject as r:
             raise InfeasibleAction(action.id, f"{r.reason}: {r.detail}") from None
 
+    def step_states(self, state: ProcessState, action: Action) -> list[StepState]:
+        """The state after each atomic step of ``action`` from ``state`` (the last one is
+        ``apply(state, action)`` but for the agents' previous actions).  Inside an action an
+        object may be held by two agents at once (a handover, a mount): its place is then
+        ``held:A+B``."""
+        cls = self.model.composite[action.name]
+        cand = _Candidate(cls, action.roles, action.part, action.target)
+        trace: list[_World] = []
+        try:
+            self._simulate(cand, _World.of(state), action.part_source, action.target_source, trace)
+        except _Reject as r:
+            raise InfeasibleAction(action.id, f"{r.reason}: {r.detail}") from None
+        out = []
+        for world in trace:
+            objects = [k for k, n in world.lying.items() for _ in range(n)]
+            shared: set[tuple[str, frozenset[str]]] = set()
+            for t, holders in world.held.values():
+                if (t, holders) in shared:
+                    continue
+                shared.add((t, holders))
+                objects.append((t, HELD + "+".join(sorted(holders))))
+            out.append(StepState(tuple(sorted(objects))))
+        return out
+
     def action(self, state: ProcessState, action_id: str, argument: str = "--after") -> Action:
         """The feasible action with this id in ``state``, or a :class:`UsageError` saying why not."""
         proposal = self.propose(state)
@@ -621,6 +650,18 @@ class Engine:
         for aid in ids:
             s = self.apply(s, self.action(s, aid))
         return s
+
+
+@dataclass(frozen=True)
+class StepState:
+    """The objects after one atomic step: sorted (type, place); a place ``held:A+B`` is an
+    object that agents A and B hold together."""
+
+    objects: tuple[tuple[str, str], ...]
+
+    def holders(self, obj_index: int) -> tuple[str, ...]:
+        place = self.objects[obj_index][1]
+        return tuple(place[len(HELD):].split("+")) if place.startswith(HELD) else ()
 
 
 class InfeasibleAction(Exception):
