@@ -59,6 +59,13 @@ class Skill(py_trees.behaviour.Behaviour):
         return self.result
 
 
+class Done(py_trees.behaviour.Behaviour):
+    """A plain leaf without a spec or dump methods."""
+
+    def update(self) -> Status:
+        return Status.SUCCESS
+
+
 class Guard(py_trees.behaviour.Behaviour):
     """A leaf that implements the dump protocol itself."""
 
@@ -209,7 +216,9 @@ def test_svg_boxes_do_not_overlap() -> None:
     for a in placed:
         for b in placed:
             if a.index < b.index and a.depth == b.depth:
-                assert a.x + a.width / 2 <= b.x - b.width / 2 or b.x + b.width / 2 <= a.x - a.width / 2
+                assert (
+                    a.x + a.width / 2 <= b.x - b.width / 2 or b.x + b.width / 2 <= a.x - a.width / 2
+                )
 
 
 def test_dot_parses_with_pydot() -> None:
@@ -244,7 +253,9 @@ def test_awkward_names_survive_every_format(tmp_path: Path) -> None:
         "3 × root",
         memory=True,
         children=[
-            Skill(n, SkillSpec("Pick up", {"name": n, "ID": 1, "1st": 2.0, "": 0} if i == 0 else {}))
+            Skill(
+                n, SkillSpec("Pick up", {"name": n, "ID": 1, "1st": 2.0, "": 0} if i == 0 else {})
+            )
             for i, n in enumerate(names[:1])
         ]
         + [py_trees.behaviours.Success(n) for n in names[1:]],
@@ -265,10 +276,10 @@ def test_awkward_names_survive_every_format(tmp_path: Path) -> None:
 
 
 def test_leaf_types_that_clash_with_builtins_or_each_other_get_distinct_ids() -> None:
-    class Sequence(py_trees.behaviours.Success):  # a leaf named like a BT.CPP control node
+    class Sequence(Done):  # a leaf named like a BT.CPP control node
         pass
 
-    class Checked(py_trees.behaviours.Success):
+    class Checked(Done):
         def __init__(self, name: str, kind: str):
             super().__init__(name)
             self.kind = kind
@@ -303,7 +314,9 @@ def test_mapping_of_composites_and_decorators() -> None:
             py_trees.decorators.SuccessIsFailure("sif", leaf("e")),
             py_trees.decorators.Repeat("rep", leaf("f"), num_success=2),
             py_trees.decorators.Timeout("to", leaf("g"), duration=1.5),
-            py_trees.decorators.OneShot("once", leaf("h"), py_trees.common.OneShotPolicy.ON_COMPLETION),
+            py_trees.decorators.OneShot(
+                "once", leaf("h"), py_trees.common.OneShotPolicy.ON_COMPLETION
+            ),
             py_trees.decorators.RunningIsFailure("rif", leaf("i")),
             py_trees.composites.Sequence("empty seq", memory=True),
             py_trees.composites.Selector("empty sel", memory=False),
@@ -373,7 +386,7 @@ def test_exceptions_in_leaf_callbacks_are_raised_not_turned_into_failure() -> No
 
 
 def test_protocol_errors_name_the_node() -> None:
-    class Odd(py_trees.behaviours.Success):
+    class Odd(Done):
         def dump_kind(self) -> str:
             return "Question"
 
