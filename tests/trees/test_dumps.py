@@ -411,3 +411,12 @@ def test_identifiers_and_values_are_mapped_deterministically() -> None:
     assert format_value([1, 2.5, "x"]) == "1;2.5;x"
     assert format_value({"b": 1, "a": None}) == '{"a": "", "b": "1"}'
     assert format_value(Status.RUNNING) == "RUNNING"
+
+
+def test_text_has_no_terminal_colour_codes(monkeypatch: pytest.MonkeyPatch) -> None:
+    coloured = {**py_trees.display.unicode_symbols, Status.SUCCESS: "\x1b[32m✓\x1b[0m"}
+    monkeypatch.setattr(py_trees.display, "unicode_symbols", coloured)
+    root = example_tree()
+    root.tick_once()
+    assert "\x1b" not in render_dumps(root, with_status=True)["txt"]
+    assert "✓" in render_dumps(root, with_status=True)["txt"]

@@ -1,6 +1,7 @@
 """The text, DOT and JSON forms of a tree.
 
-* text: py_trees' own ``display.unicode_tree`` (statuses and feedback messages on request);
+* text: py_trees' own ``display.unicode_tree`` (statuses and feedback messages on request),
+  without the colour codes it adds when stdout is a terminal;
 * DOT: built with pydot from the :class:`~trees.dumps.model.DumpNode` tree, node IDs ``n0``,
   ``n1``, ... in preorder, the same shapes and colours as the SVG (``dot -Tsvg`` renders it
   where Graphviz is installed);
@@ -12,6 +13,7 @@
 from __future__ import annotations
 
 import json
+import re
 from typing import Any
 
 import py_trees
@@ -19,6 +21,9 @@ import pydot
 
 from trees.dumps import style
 from trees.dumps.model import DumpNode
+
+# py_trees colours its statuses with ANSI escape codes when the program's stdout is a terminal.
+_ANSI_ESCAPE = re.compile(r"\x1b\[[0-9;]*m")
 
 JSON_FORMAT = "cobot-tree"
 JSON_VERSION = 1
@@ -43,11 +48,11 @@ _JS_COLOURS = {
 
 
 def to_text(root: py_trees.behaviour.Behaviour, *, with_status: bool = False) -> str:
-    """py_trees' unicode tree, ending with a newline."""
+    """py_trees' unicode tree, ending with a newline, without terminal colour codes."""
     if isinstance(root, py_trees.trees.BehaviourTree):
         root = root.root
     text = py_trees.display.unicode_tree(root, show_status=with_status)
-    return text.rstrip("\n") + "\n"
+    return _ANSI_ESCAPE.sub("", text).rstrip("\n") + "\n"
 
 
 def _dot_quote(text: str) -> str:
