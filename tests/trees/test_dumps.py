@@ -49,6 +49,9 @@ class SkillSpec:
 class Skill(py_trees.behaviour.Behaviour):
     """A leaf described by a ``spec`` (no dump methods): type and ports come from the spec."""
 
+    # The JSON dump records the class's module, which depends on how pytest imports this file.
+    __module__ = "golden_example"
+
     def __init__(self, name: str, spec: SkillSpec, result: Status = Status.SUCCESS):
         super().__init__(name)
         self.spec = spec
@@ -68,6 +71,8 @@ class Done(py_trees.behaviour.Behaviour):
 
 class Guard(py_trees.behaviour.Behaviour):
     """A leaf that implements the dump protocol itself."""
+
+    __module__ = "golden_example"
 
     def __init__(self, name: str, question: str, answer: bool):
         super().__init__(name)
@@ -237,7 +242,7 @@ def test_json_form_is_nested_and_has_a_py_trees_js_snapshot() -> None:
         "name": "pick base",
         "type": "Pick",
         "kind": "Action",
-        "class": f"{Skill.__module__}.Skill",
+        "class": "golden_example.Skill",
         "attributes": {"grasp": "top;side", "part": "base", "speed": "0.25"},
         "memory": None,
         "children": [],
