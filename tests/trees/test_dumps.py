@@ -302,6 +302,15 @@ def test_leaf_types_that_clash_with_builtins_or_each_other_get_distinct_ids() ->
         "CheckedCondition": "Condition",
     }
     load_btcpp_tree(to_btcpp_xml(describe(root)))
+    for tree_name, expected in [("Checked", "Checked"), ("CheckedAction", "CheckedActionTree")]:
+        root.name = tree_name
+        assert check_main_tree(to_btcpp_xml(describe(root))) == expected
+
+
+def check_main_tree(xml: str) -> str:
+    """The main tree ID, after checking that BehaviorTree.CPP loads the document."""
+    load_btcpp_tree(xml).tick()
+    return ET.fromstring(xml).get("main_tree_to_execute", "")
 
 
 def test_mapping_of_composites_and_decorators() -> None:

@@ -221,12 +221,18 @@ def _element(node: DumpNode, ids: dict[tuple[str, str], str]) -> ET.Element:
 def to_btcpp_xml(root: DumpNode, tree_id: str | None = None) -> str:
     """The BehaviorTree.CPP v4 XML document of a tree, with its ``<TreeNodesModel>``.
 
-    ``tree_id`` defaults to :func:`identifier` of the root's name.
+    ``tree_id`` defaults to :func:`identifier` of the root's name, with ``Tree`` appended if
+    that is also the name of a node type.
     """
     ids, models = custom_nodes(root)
-    main = identifier(tree_id or root.name, fallback="MainTree")
-    if main in BTCPP_BUILTINS:
-        main = f"{main}Tree"
+    # BehaviorTree.CPP refuses a tree ID that is also the name of a node type.
+    taken = BTCPP_BUILTINS | set(ids.values())
+    base = identifier(tree_id or root.name, fallback="MainTree")
+    if base in taken:
+        base = f"{base}Tree"
+    main, n = base, 2
+    while main in taken:
+        main, n = f"{base}_{n}", n + 1
     document = ET.Element("root", {"BTCPP_format": FORMAT_VERSION, "main_tree_to_execute": main})
     tree = ET.SubElement(document, "BehaviorTree", {"ID": main})
     tree.append(_element(root, ids))

@@ -260,60 +260,39 @@ def _status(behaviour: py_trees.behaviour.Behaviour, with_status: bool) -> tuple
 
 def _describe(behaviour: py_trees.behaviour.Behaviour, with_status: bool) -> DumpNode:
     status, feedback = _status(behaviour, with_status)
-    py_class = f"{type(behaviour).__module__}.{type(behaviour).__qualname__}"
-    py_base = _py_trees_class(behaviour).__name__
     name = behaviour.name
+    common: dict[str, Any] = {
+        "name": name,
+        "type": type(behaviour).__name__,
+        "py_class": f"{type(behaviour).__module__}.{type(behaviour).__qualname__}",
+        "py_base": _py_trees_class(behaviour).__name__,
+        "status": status,
+        "feedback": feedback,
+    }
     if isinstance(behaviour, py_trees.composites.Composite):
         children = tuple(_describe(c, with_status) for c in behaviour.children)
-        if isinstance(behaviour, py_trees.composites.Sequence | py_trees.composites.Selector):
-            kind = "Sequence" if isinstance(behaviour, py_trees.composites.Sequence) else "Selector"
+        if isinstance(behaviour, py_trees.composites.Sequence):
             return DumpNode(
-                name=name,
-                type=type(behaviour).__name__,
-                kind=kind,
-                py_class=py_class,
-                py_base=py_base,
-                memory=bool(behaviour.memory),
-                status=status,
-                feedback=feedback,
-                children=children,
+                kind="Sequence", memory=bool(behaviour.memory), children=children, **common
+            )
+        if isinstance(behaviour, py_trees.composites.Selector):
+            return DumpNode(
+                kind="Selector", memory=bool(behaviour.memory), children=children, **common
             )
         if isinstance(behaviour, py_trees.composites.Parallel):
-            return DumpNode(
-                name=name,
-                type=type(behaviour).__name__,
-                kind="Parallel",
-                py_class=py_class,
-                py_base=py_base,
-                attributes=_sorted_attributes(name, _parallel_attributes(behaviour)),
-                status=status,
-                feedback=feedback,
-                children=children,
-            )
+            attributes = _sorted_attributes(name, _parallel_attributes(behaviour))
+            return DumpNode(kind="Parallel", attributes=attributes, children=children, **common)
         raise DumpError(
             name,
-            f"composite class {py_class} is not a Sequence, Selector or Parallel "
+            f"composite class {common['py_class']} is not a Sequence, Selector or Parallel "
             "(derive from one of them to dump it)",
         )
     if isinstance(behaviour, py_trees.decorators.Decorator):
         return DumpNode(
-            name=name,
-            type=type(behaviour).__name__,
             kind="Decorator",
-            py_class=py_class,
-            py_base=py_base,
             attributes=_sorted_attributes(name, _decorator_attributes(behaviour)),
-            status=status,
-            feedback=feedback,
             children=(_describe(behaviour.decorated, with_status),),
+            **common,
         )
-    return DumpNode(
-        name=name,
-        type=_leaf_type(behaviour),
-        kind=_leaf_kind(behaviour),
-        py_class=py_class,
-        py_base=py_base,
-        attributes=_leaf_attributes(behaviour),
-        status=status,
-        feedback=feedback,
-    )
+    common["type"] = _leaf_type(behaviour)
+    return DumpNode(kind=_leaf_kind(behaviour), attributes=_leaf_attributes(behaviour), **common)
