@@ -1,0 +1,64 @@
+"""Carrying out one action in a world: the executor that teaching sessions use.
+
+``WorldExecutor(world).execute(state, action)`` builds the action's skill subtree
+(:func:`skills.behaviours.skill_tree`), ticks it with the world stepped after every tick until
+it finishes, and returns an :class:`ExecutionOutcome` with the state perceived afterwards.
+:class:`SimExecutor` is the same on a fresh simulated cell (UR10 + simulated human).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import py_trees
+from py_trees.common import Status
+
+from knowledge.model import Model
+from knowledge.proposals import Action
+from knowledge.state import ProcessState
+from skills.behaviours import skill_tree, tick_until_done
+from skills.world import World
+
+
+@dataclass(frozen=True)
+class ExecutionOutcome:
+    """How an executed action ended: ``ok``, the perceived state afterwards, why it failed
+    (the feedback of the failed behaviour), the sim time it took [s], and the reports of the
+    robot trajectories it ran."""
+
+    ok: bool
+    state: ProcessState
+    message: str
+    duration_s: float
+    reports: tuple[Any, ...] = field(default=())
+
+
+def failure_message(root: py_trees.behaviour.Behaviour) -> str:
+    """The feedback of the deepest failed behaviour under ``root``, prefixed with its name."""
+    failed = [n for n in root.iterate() if n.status == Status.FAILURE and n is not root]
+    if not failed:
+        return root.feedback_message or "failed"
+    node = failed[0]
+    return f"{node.name}: {node.feedback_message}"
+
+
+class WorldExecutor:
+    """Executes actions one at a time in ``world``."""
+
+    def __init__(self, world: World, timeout_s: float = 600.0):
+        self.world = world
+        self.model: Model = world.model
+        self.timeout_s = timeout_s
+
+    def execute(self, state: ProcessState, action: Action) -> ExecutionOutcome:
+        tree = skill_tree(self.model, state, action)
+        for node in tree.iterate():
+            node.setup(world=self.world)
+        start = self.world.sim_time_s
+        reports_before = len(getattr(self.world, "reports", []))
+        status = tick_until_done(tree, self.world, self.timeout_s)
+        reports = tuple(getattr(self.world, "reports", [])[reports_before:])
+        message = "" if status == Status.SUCCESS else failure_message(tree)
+        return ExecutionOutcome(status == Status.SUCCESS, self.world.state(), message,
+                                self.world.sim_time_s - start, reports)
