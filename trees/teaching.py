@@ -106,17 +106,31 @@ class ExecutionOutcome:
     duration_s: float
 
 
+class Outcome(Protocol):
+    """What the session reads of an execution's outcome: :class:`ExecutionOutcome` or any
+    object with the same fields (the skills layer has its own, with trajectory reports)."""
+
+    @property
+    def ok(self) -> bool: ...
+    @property
+    def state(self) -> ProcessState: ...
+    @property
+    def message(self) -> str: ...
+    @property
+    def duration_s(self) -> float: ...
+
+
 class Executor(Protocol):
     """Carries out a chosen action and reports the perceived state afterwards."""
 
-    def execute(self, state: ProcessState, action: Action) -> ExecutionOutcome: ...
+    def execute(self, state: ProcessState, action: Action) -> Outcome: ...
 
 
 @runtime_checkable
 class Resettable(Protocol):
     """An executor that can put its world back into a state (used by undo)."""
 
-    def reset(self, state: ProcessState) -> ExecutionOutcome: ...
+    def reset(self, state: ProcessState) -> Outcome: ...
 
 
 class SymbolicExecutor:
@@ -177,7 +191,7 @@ class StepResult:
     rank: int
     shown: int
     before: ProcessState
-    outcome: ExecutionOutcome
+    outcome: Outcome
     change: Change | None
 
     @property
@@ -461,7 +475,7 @@ class TeachingSession:
         self._marked.add(key)
         self._refresh()
         self._events.append(_Event("final", self.state, self.state, change,
-                                   "marked final: " + self.state.describe(), marked_before))
+                                   "the final mark", marked_before))
         self.finals += 1
         return change
 
