@@ -567,8 +567,9 @@ class Cell:
             return PickPlaceResult(False, part, "part slipped while lifting: " + still.reason, still, tuple(reports))
         return PickPlaceResult(True, part, "", result, tuple(reports))
 
-    def place_steps(self, bottom_center: NDArray[np.float64] | tuple[float, ...]) -> Steps[PickPlaceResult]:
-        """Put the held part down with its bottom centre at ``bottom_center`` [m] and retreat."""
+    def carry_to_steps(self, bottom_center: NDArray[np.float64] | tuple[float, ...]) -> Steps[PickPlaceResult]:
+        """Carry the held part, over the transfer height, down until its bottom centre is at
+        ``bottom_center`` [m] (2 mm above, to set it down), and keep holding it."""
         if self._held is None:
             return PickPlaceResult(False, "", "not holding a part", None)
         part = self._held[0]
@@ -580,12 +581,28 @@ class Cell:
         high = max(TRANSFER_HEIGHT_M, p_now[2], above[2])
         lift = np.array([p_now[0], p_now[1], high])
         over = np.array([above[0], above[1], high])
-        reports = [(yield from self.move_through_steps([lift, over, above])), (yield from self.move_through_steps(self._line(above, release)))]
+        reports = [(yield from self.move_through_steps([lift, over, above])),
+                   (yield from self.move_through_steps(self._line(above, release)))]
+        return PickPlaceResult(True, part, "", None, tuple(reports))
+
+    def release_steps(self, retreat_m: float = APPROACH_HEIGHT_M) -> Steps[PickPlaceResult]:
+        """Let go of the held part (open the fingers) and retreat ``retreat_m`` [m] upwards."""
+        part = self._held[0] if self._held is not None else ""
         self._detach()
         (yield from self.set_gripper_steps(GRIPPER.max_gap))
-        reports.append((yield from self.move_through_steps(self._line(release, above))))
+        q_now, _ = self.joint_state()
+        p_now = (self.T_world_base @ self.kin.fk(q_now))[:3, 3]
+        reports = [(yield from self.move_through_steps(self._line(p_now, p_now + np.array([0.0, 0.0, retreat_m]))))]
         (yield from self.hold_steps(0.2))
         return PickPlaceResult(True, part, "", None, tuple(reports))
+
+    def place_steps(self, bottom_center: NDArray[np.float64] | tuple[float, ...]) -> Steps[PickPlaceResult]:
+        """Put the held part down with its bottom centre at ``bottom_center`` [m] and retreat."""
+        carried = (yield from self.carry_to_steps(bottom_center))
+        if not carried.ok:
+            return carried
+        released = (yield from self.release_steps())
+        return PickPlaceResult(True, carried.part, "", None, carried.reports + released.reports)
 
     def pick_and_place_steps(self, part: str, bottom_center: NDArray[np.float64] | tuple[float, ...]) -> Steps[PickPlaceResult]:
         """Pick ``part`` where it lies and place it at ``bottom_center`` [m]."""
