@@ -145,7 +145,7 @@ class SymbolicExecutor:
         try:
             after = self.engine.apply(state, action)
         except InfeasibleAction as error:
-            return ExecutionOutcome(False, state, f"cannot {action.describe()}: {error.why}", 0.0)
+            return ExecutionOutcome(False, state, f"cannot carry out {action.describe()} ({error.why})", 0.0)
         return ExecutionOutcome(True, after, f"done: {action.describe()}", 0.0)
 
 
@@ -764,9 +764,7 @@ def _dry_run(script: TeacherScript, model: Model, ctx: Ctx) -> None:
         try:
             session.pick(action)
         except SessionError as error:
-            ctx.error(item.mark, "infeasible-action", path,
-                      f"choice {i + 1}: {error} (after {session.steps} taught step"
-                      f"{'' if session.steps == 1 else 's'})")
+            ctx.error(item.mark, "infeasible-action", path, f"choice {i + 1}: {error}")
             break
     if ctx.diagnostics:
         raise TeacherScriptError(ctx.diagnostics)
