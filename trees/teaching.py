@@ -170,7 +170,13 @@ class Option:
     own_pick: bool
     others_pick: tuple[str, ...]
 
+    @property
+    def agents(self) -> tuple[str, ...]:
+        """Who carries the action out, in role order."""
+        return self.action.agents
+
     def as_dict(self) -> dict[str, Any]:
+        """Plain data for a front end (JSON-serialisable)."""
         return {
             "index": self.index,
             **self.action.as_dict(),
@@ -427,21 +433,27 @@ class TeachingSession:
         action, before = option.action, self.state
         outcome = self.executor.execute(before, action)
         change = None
+        self.state = outcome.state
         if outcome.ok:
             after = outcome.state
-            change = self.store.teach(
-                before.key,
-                action.id,
-                after.key,
-                final=after.is_final(self.model),
-                episode=self._episode(),
-                descriptions={before.key: before.describe(), after.key: after.describe()},
-            )
+            try:
+                change = self.store.teach(
+                    before.key,
+                    action.id,
+                    after.key,
+                    final=after.is_final(self.model),
+                    episode=self._episode(),
+                    descriptions={before.key: before.describe(), after.key: after.describe()},
+                )
+            except BaseException:
+                # Not saved (e.g. the file was spoilt by hand meanwhile): the world has moved
+                # all the same; undo can still take the session back.
+                self._events.append(_Event("failure", before, after, None, action.describe()))
+                raise
             self._refresh()
             self._events.append(_Event("step", before, after, change, action.describe()))
         else:
             self._events.append(_Event("failure", before, outcome.state, None, action.describe()))
-        self.state = outcome.state
         result = StepResult(action, option.index, shown, before, outcome, change)
         self.results.append(result)
         return result
