@@ -1,0 +1,224 @@
+"""The study's reference assemblies and part geometry, read at run time from the 3rdHand data.
+
+``chair_bench_constraints.yaml`` (in ``$COBOT_3RDHAND_DATA``, else ``../shared/data/3rdhand``;
+never copied into the repository) gives, per product, the root, the parts (type, mesh, the
+mesh pose in the part's body frame, the mesh's bounding box in the body frame) and the
+reference constraints (one per slot; the four legs are interchangeable, the slot is the
+constraint).  :func:`load_reference` reads it with located YAML and checks the fields used
+here, raising :class:`~knowledge.plans.plan.PlanError` (``PLN1xx``) with ``FILE:LINE:COL``.
+
+The errors of a plan against the reference are measured as in the study: position error =
+distance between the constraint's and the slot's child origin [m]; orientation error = the
+angle between the child's y axes (the study's logged errors ignore rotation about each part's
+own axis, y for every part of the chair and the bench) [deg].
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from knowledge.demonstrations import data
+from knowledge.demonstrations.geometry import FloatArray, make_pose, quat_to_matrix
+from knowledge.errors import Diagnostic
+from knowledge.plans.plan import Dof, Plan, PlanError, normalised, to_python
+from knowledge.yamlio import YNode, load_file
+
+PRODUCTS = ("chair", "bench")
+
+
+@dataclass(frozen=True)
+class PartGeometry:
+    """A part's shape: its STL mesh (millimetres) and where the mesh sits in the body frame."""
+
+    name: str
+    type: str
+    mesh: Path  #: absolute path of the STL (it may not exist)
+    mesh_position_m: tuple[float, float, float]  #: mesh origin in the body frame [m]
+    mesh_quaternion_xyzw: tuple[float, float, float, float]  #: mesh orientation in the body frame
+    bbox_min_m: tuple[float, float, float]  #: the mesh's bounding box in the body frame [m]
+    bbox_max_m: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Slot:
+    """A reference constraint: ``child_type`` at ``T_parent_child`` on ``parent``."""
+
+    ref_id: str
+    parent: str
+    child_type: str
+    position_m: tuple[float, float, float]
+    quaternion_wxyz: tuple[float, float, float, float]
+    dof: Dof
+
+    def matrix(self) -> FloatArray:
+        return make_pose(np.array(self.position_m), quat_to_matrix(np.array(self.quaternion_wxyz)))
+
+
+@dataclass(frozen=True)
+class Reference:
+    product: str
+    root: str
+    parts: tuple[PartGeometry, ...]
+    slots: tuple[Slot, ...]
+    tolerance_position_m: float
+    tolerance_orientation_deg: float
+    source: str
+
+    def part(self, name: str) -> PartGeometry:
+        return next(p for p in self.parts if p.name == name)
+
+
+def reference_file() -> Path | None:
+    """``chair_bench_constraints.yaml`` if the data folder holds it, else None."""
+    return data.constraints_file()
+
+
+def _fail(display: str, node: YNode | None, code: str, path: str, message: str) -> PlanError:
+    line, col = (node.mark.line, node.mark.column) if node is not None else (0, 0)
+    return PlanError([Diagnostic(display, line, col, code, message, path)])
+
+
+def _numbers(display: str, node: YNode | None, path: str, n: int) -> tuple[float, ...]:
+    if node is None or node.kind != "seq" or len(node.items) != n or not all(
+            i.kind == "scalar" and isinstance(i.value, (int, float)) and not isinstance(i.value, bool) and math.isfinite(i.value)
+            for i in node.items):
+        raise _fail(display, node, "PLN102", path, f"expected a list of {n} numbers")
+    return tuple(float(i.value) for i in node.items)
+
+
+def _text(display: str, node: YNode | None, path: str) -> str:
+    if node is None or node.kind != "scalar" or not isinstance(node.value, str):
+        raise _fail(display, node, "PLN102", path, "expected a text")
+    return str(node.value)
+
+
+def load_reference(product: str, path: str | os.PathLike[str] | None = None) -> Reference:
+    """The reference assembly of ``product`` (``chair`` or ``bench``).
+
+    Raises:
+        PlanError: the file is missing (PLN100), lacks the product (PLN101) or a field is
+            malformed (PLN102).
+    """
+    target = Path(path) if path is not None else reference_file()
+    if target is None:
+        raise PlanError([Diagnostic(str(data.data_dir() / "chair_bench_constraints.yaml"), 0, 0, "PLN100",
+                                    f"the 3rdHand reference file is missing; set ${data.ENV_VAR} to the data folder")])
+    root, diagnostics, display = load_file(target)
+    if root is None:
+        raise PlanError(diagnostics)
+    if product not in PRODUCTS or root.get(product) is None:
+        raise _fail(display, root, "PLN101", product, f"no product '{product}'; expected one of {', '.join(PRODUCTS)}")
+    node = root.get(product)
+    assert node is not None
+    base = target.parent
+    parts = []
+    objects = node.get("objects")
+    if objects is None or objects.kind != "seq":
+        raise _fail(display, node, "PLN102", f"{product}.objects", "expected a list of objects")
+    for i, obj in enumerate(objects.items):
+        p = f"{product}.objects[{i}]"
+        st = obj.get("scene_transformation")
+        bbox = obj.get("mesh_bbox_in_body_frame_m")
+        if st is None or bbox is None:
+            raise _fail(display, obj, "PLN102", p, "expected scene_transformation and mesh_bbox_in_body_frame_m")
+        t_mm = _numbers(display, st.get("t_mm"), p + ".scene_transformation.t_mm", 3)
+        q = _numbers(display, st.get("q_xyzw"), p + ".scene_transformation.q_xyzw", 4)
+        qn = normalised((q[3], q[0], q[1], q[2]))
+        parts.append(PartGeometry(
+            _text(display, obj.get("name"), p + ".name"), _text(display, obj.get("type"), p + ".type"),
+            (base / _text(display, obj.get("mesh"), p + ".mesh")).resolve(),
+            (t_mm[0] / 1000.0, t_mm[1] / 1000.0, t_mm[2] / 1000.0), (qn[1], qn[2], qn[3], qn[0]),
+            _numbers(display, bbox.get("min"), p + ".mesh_bbox_in_body_frame_m.min", 3),  # type: ignore[arg-type]
+            _numbers(display, bbox.get("max"), p + ".mesh_bbox_in_body_frame_m.max", 3),  # type: ignore[arg-type]
+        ))
+    types = {p.name: p.type for p in parts}
+    slots = []
+    cons = node.get("constraints")
+    if cons is None or cons.kind != "seq":
+        raise _fail(display, node, "PLN102", f"{product}.constraints", "expected a list of constraints")
+    for i, c in enumerate(cons.items):
+        p = f"{product}.constraints[{i}]"
+        child = _text(display, c.get("child"), p + ".child")
+        child_type = "leg" if "/leg" in child else types.get(child, child.rsplit("/", 1)[-1])
+        translation = _numbers(display, c.get("dof_translation_m"), p + ".dof_translation_m", 6)
+        rotation = _numbers(display, c.get("dof_rotation_rpy_rad"), p + ".dof_rotation_rpy_rad", 6)
+        slots.append(Slot(_text(display, c.get("ref_id"), p + ".ref_id"), _text(display, c.get("parent"), p + ".parent"),
+                          child_type, _numbers(display, c.get("position_m"), p + ".position_m", 3),  # type: ignore[arg-type]
+                          normalised(_numbers(display, c.get("quaternion_wxyz"), p + ".quaternion_wxyz", 4)),
+                          Dof(translation, rotation)))  # type: ignore[arg-type]
+    tol_node = root.get("tolerance_fallen")
+    tol = to_python(tol_node) if tol_node is not None else {}
+    if not isinstance(tol, dict) or not isinstance(tol.get("position_m"), (int, float)) or not isinstance(
+            tol.get("orientation_deg"), (int, float)):
+        raise _fail(display, root.get("tolerance_fallen") or root, "PLN102", "tolerance_fallen",
+                    "expected position_m and orientation_deg")
+    return Reference(product, _text(display, node.get("root"), f"{product}.root"), tuple(parts),
+                     tuple(sorted(slots, key=lambda s: s.ref_id)), float(tol["position_m"]), float(tol["orientation_deg"]),
+                     str(target))
+
+
+# ----------------------------------------------------------------------------- errors
+
+
+def pose(position_m: Any, quaternion_wxyz: Any) -> FloatArray:
+    return make_pose(np.asarray(position_m, float), quat_to_matrix(np.asarray(quaternion_wxyz, float)))
+
+
+def position_error_m(T_a: FloatArray, T_b: FloatArray) -> float:
+    """Distance between two poses' origins [m]."""
+    return float(np.linalg.norm(T_a[:3, 3] - T_b[:3, 3]))
+
+
+def axis_error_deg(T_a: FloatArray, T_b: FloatArray, axis: int = 1) -> float:
+    """Angle between the ``axis`` (default y) of two poses [deg]: rotation about it is ignored."""
+    c = float(np.clip(np.dot(T_a[:3, axis], T_b[:3, axis]), -1.0, 1.0))
+    return math.degrees(math.acos(c))
+
+
+def full_rotation_error_deg(T_a: FloatArray, T_b: FloatArray) -> float:
+    """The whole rotation angle between two poses [deg]."""
+    r = T_a[:3, :3].T @ T_b[:3, :3]
+    return math.degrees(math.acos(float(np.clip((np.trace(r) - 1.0) / 2.0, -1.0, 1.0))))
+
+
+@dataclass(frozen=True)
+class SlotMatch:
+    """A plan constraint matched to its nearest reference slot of the same parent."""
+
+    child: str
+    child_type: str
+    slot: Slot | None
+    position_error_m: float
+    orientation_error_deg: float
+    wrong_association: bool  #: the slot is for another part type, or the parent is not its parent
+    duplicate: bool  #: another constraint of the plan already took this slot
+
+
+def match_slots(plan: Plan, reference: Reference, mapping: dict[str, str] | None = None) -> list[SlotMatch]:
+    """Each constraint of ``plan`` against the reference slot nearest to its pose.
+
+    ``mapping`` renames plan parts to reference parts (default: identical names).  A
+    constraint is a *wrong association* when the nearest slot belongs to another part type
+    (e.g. a leg's symbol given to the back) or to another parent.
+    """
+    rename = mapping or {}
+    out = []
+    taken: set[str] = set()
+    for c in plan.ordered_constraints():
+        T = pose(c.position_m, c.quaternion_wxyz)
+        best = min(reference.slots, key=lambda s: position_error_m(T, s.matrix()), default=None)
+        if best is None:
+            out.append(SlotMatch(c.child, plan.part_type(c.child), None, math.inf, math.inf, True, False))
+            continue
+        child_type = plan.part_type(c.child)
+        wrong = best.child_type != child_type or rename.get(c.parent, c.parent) != best.parent
+        out.append(SlotMatch(c.child, child_type, best, position_error_m(T, best.matrix()),
+                             axis_error_deg(T, best.matrix()), wrong, best.ref_id in taken))
+        taken.add(best.ref_id)
+    return out
