@@ -244,8 +244,8 @@ class Perception:
                 for y in objs:
                     if y is x or (x.type, y.type) not in self._combine:
                         continue
-                    if x.holders and x.holders != y.holders:
-                        continue  # held by an agent that does not hold the other: not inserted
+                    if x.holders and not y.holders:
+                        continue  # carried over a loose object: not inserted (yet)
                     comp = self._combine[(x.type, y.type)]
                     bx, by = bodies[x.root], bodies[y.root]
                     rel_p, rel_q = relative(by.position, by.orientation, bx.position, bx.orientation)
@@ -268,7 +268,9 @@ class Perception:
                     comp = self._combine[(x.type, y.type)]
                     objs.remove(x)
                     objs.remove(y)
-                    objs.append(_Obj(comp.name, sorted(x.members + y.members), y.root, y.holders or x.holders))
+                    # Two agents holding the two halves of a join hold the compound together.
+                    holders = tuple(sorted(set(x.holders) | set(y.holders)))
+                    objs.append(_Obj(comp.name, sorted(x.members + y.members), y.root, holders))
                     changed = True
                     break
         details: list[PerceivedObject] = []
@@ -290,11 +292,9 @@ class Perception:
         reasons: list[str],
         ambiguous_pairs: set[tuple[str, str]],
     ) -> str:
-        if len(o.holders) > 1:
-            reasons.append(f"{o.type} is held by {' and '.join(o.holders)} at once")
-            return UNKNOWN_PLACE
         if o.holders:
-            return HELD + o.holders[0]
+            # Held by one agent, or by two at once (inside a handover or a mount).
+            return HELD + "+".join(sorted(o.holders))
         margin = m_pos / math.sqrt(2.0)  # one noisy position against a fixed surface
         p = bodies[o.root].position
         name = self._surface_under(o.type, p, margin, reasons)

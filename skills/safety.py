@@ -205,6 +205,20 @@ class BrakingModel:
         full acceleration ``a`` [m/s^2] into a full deceleration at jerk ``j`` [m/s^3]."""
         return cls(latency=control_period + 2.0 * acceleration / jerk, deceleration=acceleration)
 
+    @classmethod
+    def for_time_scaling(
+        cls,
+        scale_rate: float,
+        scale_jerk: float,
+        peak_tool_speed: float,
+        control_period: float = CONTROL_PERIOD,
+    ) -> BrakingModel:
+        """Bound for an executor that brakes by re-timing the path: its time scale falls at
+        most ``scale_rate`` [1/s] with jerk ``scale_jerk`` [1/s^2], and the tool speed is the
+        scale times the trajectory's planned speed, at most ``peak_tool_speed`` [m/s]."""
+        peak = max(float(peak_tool_speed), 1e-3)
+        return cls.from_limits(scale_rate * peak, scale_jerk * peak, control_period)
+
     def stopping_distance(self, speed: float) -> float:
         """Upper bound [m] on the tool travel while stopping from ``speed`` [m/s]."""
         return speed * self.latency + speed * speed / (2.0 * self.deceleration)
@@ -262,7 +276,7 @@ _POSITION_NAMES = ("tool_position", "p_tool", "tool_pos", "tcp_position", "posit
 _SPEED_NAMES = ("tool_speed", "tcp_speed", "speed")
 _VELOCITY_NAMES = ("tool_velocity", "v_tool", "tcp_velocity")
 _POINTS_NAMES = ("robot_points", "link_positions", "points")
-_NOMINAL_NAMES = ("nominal_tool_speed", "peak_tool_speed")
+_NOMINAL_NAMES = ("planned_peak_tool_speed", "nominal_tool_speed", "peak_tool_speed")
 
 
 def robot_view(state: Any) -> RobotView:
@@ -373,7 +387,7 @@ class SpeedSeparationMonitor:
         zone: CollaborativeZone | None = None,
         *,
         params: SsmParameters | None = None,
-        braking: BrakingModel | None = None,
+        braking: BrakingModel | Callable[[float], BrakingModel] | None = None,
         control_period: float = CONTROL_PERIOD,
         resume_hysteresis: float = RESUME_HYSTERESIS,
         zone_hysteresis: float = ZONE_HYSTERESIS,
@@ -384,7 +398,10 @@ class SpeedSeparationMonitor:
         self.humans = list(humans) if isinstance(humans, Sequence) else [humans]
         self.zone = zone
         self.params = params or SsmParameters()
-        self.braking = braking or BrakingModel()
+        #: The executor's braking bound, or a function of the running trajectory's planned
+        #: peak tool speed [m/s] that gives it (see :func:`cell_braking`).
+        self.braking_source = braking or BrakingModel()
+        self.braking = self._braking_for(None)
         self.control_period = float(control_period)
         self.resume_hysteresis = float(resume_hysteresis)
         self.zone_hysteresis = float(zone_hysteresis)
@@ -401,16 +418,31 @@ class SpeedSeparationMonitor:
         self.samples: list[SafetySample] = []
         self._stopped = False
         self._in_zone = False
+        #: Separation [m] at the last call (inf without a human).
         self.separation = math.inf
+        #: Whether a human point was in the collaborative zone at the last call.
+        self.human_in_zone = False
         self.scale = 1.0
         self.mode = "free"
         self._report = SafetyReport()
         self._last_t: float | None = None
         sp0 = protective_separation_distance(0.0, self.params)
         self._k = sp0.human_speed
-        #: Separation [m] at which the robot must already be stopping: S_p(0) plus what a person
-        #: closes during the executor's latency and one control period.
-        self.stop_distance = sp0.total + self._k * (self.braking.latency + self.control_period)
+        self._sp0 = sp0.total
+
+    def _braking_for(self, peak_tool_speed: float | None) -> BrakingModel:
+        src = self.braking_source
+        if isinstance(src, BrakingModel):
+            return src
+        peak = peak_tool_speed if peak_tool_speed and peak_tool_speed > 0 else self.params.tool_speed_limit
+        return src(peak)
+
+    @property
+    def stop_distance(self) -> float:
+        """Separation [m] below which the robot must be stopping (with the current braking
+        bound): S_p(0) plus what a person closes during the executor's latency and one
+        control period."""
+        return self._sp0 + self._k * (self.braking.latency + self.control_period)
 
     # ------------------------------------------------------------------ maths
     def required_separation(self, speed: float) -> float:
@@ -464,6 +496,7 @@ class SpeedSeparationMonitor:
     def __call__(self, t: float, robot_state: Any) -> float:
         """One control period at simulated time ``t`` [s]: the speed scale in [0, 1]."""
         robot = robot_view(robot_state)
+        self.braking = self._braking_for(robot.nominal_tool_speed)
         humans = self.human_points()
         robot_pts = [robot.tool_position, *robot.points]
         sep = min(
@@ -487,8 +520,10 @@ class SpeedSeparationMonitor:
         v_limit = SPEED_PLANNING_FRACTION * self.params.tool_speed_limit
         v_zone = self.speed_for_zone(zone_dist) if self.zone is not None else v_limit
         allowed = min(v_sep, v_zone, v_limit)
-        nominal = robot.nominal_tool_speed or self.params.tool_speed_limit
-        scale = 1.0 if nominal <= 0 else min(1.0, max(0.0, allowed / nominal))
+        nominal = robot.nominal_tool_speed
+        if nominal is None or nominal <= 0.0:
+            nominal = self.params.tool_speed_limit
+        scale = min(1.0, max(0.0, allowed / nominal))
 
         if self._stopped:
             mode = "stopped"
@@ -499,6 +534,7 @@ class SpeedSeparationMonitor:
         else:
             mode = "free"
         self.separation, self.scale, self.mode = sep, scale, mode
+        self.human_in_zone = in_zone
         self._account(t, robot, sep, in_zone, started_stop)
         if self.record:
             sp = protective_separation_distance(robot.tool_speed, self.params).total
@@ -506,6 +542,11 @@ class SpeedSeparationMonitor:
         return scale
 
     update = __call__
+
+    @property
+    def separation_m(self) -> float | None:
+        """The last separation [m] for the executor's report (None before any human)."""
+        return None if math.isinf(self.separation) else self.separation
 
     def _account(self, t: float, robot: RobotView, sep: float, in_zone: bool, started_stop: bool) -> None:
         r = self._report
@@ -552,7 +593,22 @@ class SpeedSeparationMonitor:
         raise TypeError(f"cannot annotate a {type(trajectory_report).__name__}")
 
 
+def cell_braking(control_period: float = CONTROL_PERIOD) -> Callable[[float], BrakingModel]:
+    """The braking bound of the cell's executor (:class:`skills.motion.online.TimeScaler`):
+    a time scale that falls at most ``SCALE_RATE_LIMIT`` with jerk ``SCALE_JERK_LIMIT``, as a
+    function of the running trajectory's planned peak tool speed [m/s]."""
+    from skills.motion.online import SCALE_JERK_LIMIT, SCALE_RATE_LIMIT
+
+    def braking(peak_tool_speed: float) -> BrakingModel:
+        return BrakingModel.for_time_scaling(
+            SCALE_RATE_LIMIT, SCALE_JERK_LIMIT, peak_tool_speed, control_period
+        )
+
+    return braking
+
+
 __all__ = [
+    "cell_braking",
     "BrakingModel",
     "CollaborativeZone",
     "ProtectiveDistance",

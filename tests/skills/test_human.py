@@ -152,7 +152,7 @@ def test_receive_from_the_robot(bench):
     h.world.set_pose("tray", at - np.array([0, 0, size[2] / 2]), np.array([0, 0, 0, 1.0]))
     bench.run(until=lambda: h.held.get("right") == "tray", limit=6.0)
     assert h.held == {"right": "tray"}
-    assert ("tray", "unknown") in bench.state().objects  # held by both for a moment
+    assert ("tray", "held:human+robot") in bench.state().objects  # held by both for a moment
     bench.robot_holds.clear()
     bench.run()
     assert h.results[-1].status == "succeeded" and h.events[-1].kind == "received"
