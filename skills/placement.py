@@ -1,0 +1,725 @@
+"""Validation by execution: the UR10 assembles a plan's product in the simulated cell.
+
+The seating lies on a fixture (a post under its centre, the seating clamped to it); the other
+parts wait on the table, the legs standing on their seat end, the back in a rack.  For every
+step of the plan the robot picks the child with its parallel gripper and places it at its
+constraint pose relative to its parent, within its degrees of freedom, on verified
+trajectories; each placed part's error against the reference is then measured in the
+simulator, and a part beyond the study's tolerance (15 mm or 20 deg) counts as fallen.
+
+Parts are the real meshes (STL in millimetres, scale 0.001, placed in the body frame by the
+scene transformation of ``chair_bench_constraints.yaml``; a dynamic part collides by its
+convex hull, the fixed seating by its triangles) with a mass of volume x
+:data:`DENSITY_KG_M3`; without the meshes, boxes of the meshes' bounding boxes.
+
+Grasps.  The parallel gripper (stroke 100 mm) closes across a leg's section (80 mm chair,
+61 mm bench) and across the back's 30 mm thickness at its top edge; the seating (300 mm)
+is never picked.  A leg is held from the side, the tool horizontal, 50 mm from its free end:
+it is picked standing on its seat end and turned upside down by the wrist on the way, then
+pushed up into its slot from :data:`APPROACH_M` below; the back is held from above and
+lowered onto the seating.  Where a constraint lets the child turn about an axis (the legs
+about their own axis), the goal is chosen among rotations in that range (steps of
+:data:`DOF_STEP_RAD`, nearest to the nominal first): the first whose tool pose keeps the
+gripper and wrist outside the parent's outline and whose whole motion plans and verifies
+wins, as in the study's execution.
+
+The joint.  Convex hulls cannot model pegs and holes, so a child does not collide with its
+parent; when the gripper opens, the joint forms (a fixed constraint to the parent at the
+pose where the child *is*) only if the child is within the tolerance of a reference slot for
+its type, as the study's simulator decided whether a part fell.  A child beyond it is left to
+gravity and falls.  After the last step the cell settles for :data:`SETTLE_S` and every
+child's pose is measured in the seating's frame: position error [mm] against the nearest
+reference slot of its type and orientation error [deg] as the angle between the y axes (the
+study ignores rotation about each part's own axis).  Every motion is a toppra or ruckig
+trajectory of the UR10 checked by ``skills.motion.verify``; robot contacts with anything but
+the held part are counted by a monitor and reported.
+
+``run_plan_file(path, seed, out_dir, gui)`` runs a ``kind: plan`` file and writes
+``out_dir/run.jsonl`` (one record per trajectory, per placed part, and a summary); exit code
+0 when no part fell, 1 otherwise, 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import struct
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pybullet
+from numpy.typing import NDArray
+
+from knowledge.errors import InputError
+from knowledge.plans import Constraint, Plan, Reference, load_reference, read_plan
+from knowledge.plans.reference import PartGeometry, axis_error_deg, pose, position_error_m
+from skills.cell import GRIPPER, Cell, ExecutionReport, RobotState
+from skills.motion import HOME_Q, MotionError, Trajectory, plan_path, plan_point_to_point
+
+F64 = NDArray[np.float64]
+
+#: Density of the parts (wood) [kg/m^3]: chair leg 0.46 kg, back 1.6 kg.
+DENSITY_KG_M3 = 500.0
+#: The child moves this far along its own y axis before it is joined (approach) [m].
+APPROACH_M = 0.06
+#: Steps over a free rotation range [rad].
+DOF_STEP_RAD = math.pi / 4
+#: Where the fixture post stands (cell frame) [m]; its top at FIXTURE_HEIGHT_M.
+FIXTURE_XY = (0.60, 0.0)
+FIXTURE_HEIGHT_M = 0.42
+FIXTURE_SECTION_M = 0.10
+#: Where the legs and the back wait on the table [m].
+PARTS_ROW_Y = -0.50
+PARTS_ROW_X0 = 0.30
+PARTS_ROW_STEP = 0.20
+BACK_RACK_XY = (0.60, 0.55)
+#: A leg is held this far from its free end [m]; the back this far below its top edge [m].
+LEG_GRASP_FROM_END_M = 0.05
+TOP_GRASP_DEPTH_M = 0.03
+#: Clearance of the wrist from the parent's outline, in the parent's plane [m].
+OUTLINE_CLEARANCE_M = 0.02
+#: Sim time to settle after each release and at the end [s].
+RELEASE_SETTLE_S = 0.3
+SETTLE_S = 1.0
+#: Consecutive IK solutions along a path may differ by at most this per joint [rad].
+MAX_JOINT_STEP_RAD = 0.6
+#: Points of the interpolated transfer and of straight moves.
+TRANSFER_POINTS = 8
+LINE_POINTS = 5
+#: Height of the TCP for moves between the fixture and the table [m].
+SAFE_HEIGHT_M = 0.55
+
+
+class PlacementError(Exception):
+    """A step could not be executed (no goal within the degrees of freedom could be planned)."""
+
+
+# ----------------------------------------------------------------------------- geometry
+
+def _rot(axis: int, angle: float) -> F64:
+    c, s = math.cos(angle), math.sin(angle)
+    if axis == 0:
+        return np.array([[1, 0, 0], [0, c, -s], [0, s, c]], dtype=float)
+    if axis == 1:
+        return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]], dtype=float)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]], dtype=float)
+
+
+def _T(R: F64, p: Any) -> F64:
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = np.asarray(p, float)
+    return T
+
+
+def _slerp(R0: F64, R1: F64, s: float) -> F64:
+    from knowledge.demonstrations.geometry import slerp_matrix
+    return slerp_matrix(R0, R1, s)
+
+
+def _quat_xyzw(R: F64) -> list[float]:
+    from knowledge.demonstrations.geometry import matrix_to_quat
+    w, x, y, z = matrix_to_quat(R)
+    return [float(x), float(y), float(z), float(w)]
+
+
+def _R_from_xyzw(q: Any) -> F64:
+    from knowledge.demonstrations.geometry import quat_to_matrix
+    return quat_to_matrix(np.array([q[3], q[0], q[1], q[2]], float))
+
+
+def stl_volume_m3(path: Path) -> float:
+    """Volume of a closed binary STL in millimetres [m^3]."""
+    raw = path.read_bytes()
+    n = struct.unpack("<I", raw[80:84])[0]
+    tri = np.frombuffer(raw[84:84 + 50 * n], dtype=np.dtype([("n", "<3f4"), ("v", "<9f4"), ("a", "<u2")]))
+    v = tri["v"].reshape(-1, 3, 3).astype(float) / 1000.0
+    return float(abs(np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2])).sum()) / 6.0)
+
+
+#: The seating's frame in the cell: its y (the seat's normal) up, its z (towards the back)
+#: along the cell's x, away from the robot.
+R_WORLD_ROOT = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+
+
+# ----------------------------------------------------------------------------- records
+
+@dataclass
+class PartResult:
+    part: str
+    slot: str
+    joined: bool
+    position_error_mm: float
+    orientation_error_deg: float
+    fallen: bool
+    goal_rotation_deg: float = 0.0
+    note: str = ""
+
+    def record(self) -> dict[str, Any]:
+        def num(x: float) -> float | None:
+            return round(x, 3) if math.isfinite(x) else None  # JSON has no infinity: null = not placed
+
+        return {"record": "part", "part": self.part, "slot": self.slot, "joined": self.joined,
+                "position_error_mm": num(self.position_error_mm),
+                "orientation_error_deg": num(self.orientation_error_deg), "fallen": self.fallen,
+                "goal_rotation_deg": round(self.goal_rotation_deg, 1), "note": self.note}
+
+
+@dataclass
+class RunResult:
+    product: str
+    parts: list[PartResult] = field(default_factory=list)
+    trajectories: list[dict[str, Any]] = field(default_factory=list)
+    robot_contacts: dict[str, int] = field(default_factory=dict)
+    sim_time_s: float = 0.0
+
+    @property
+    def fallen(self) -> list[str]:
+        return [p.part for p in self.parts if p.fallen]
+
+
+class ContactMonitor:
+    """A cell monitor (speed scale 1) that counts control periods in which the robot touches
+    a body other than the part it holds."""
+
+    def __init__(self, cell: Cell, names: dict[int, str]):
+        self.cell = cell
+        self.names = names
+        self.held: int | None = None
+        self.counts: dict[str, int] = {}
+
+    def __call__(self, sim_time_s: float, state: RobotState) -> float:
+        touched = set()
+        for c in self.cell.p.getContactPoints(bodyA=self.cell.robot_id):
+            other = int(c[2])
+            if other == self.cell.table_id and int(c[3]) <= 0:
+                continue  # the robot's base stands on the table
+            if other != self.held and other != self.cell.robot_id and c[8] < -0.0005:
+                touched.add(self.names.get(other, str(other)))
+        for name in touched:
+            self.counts[name] = self.counts.get(name, 0) + 1
+        return 1.0
+
+
+class PlanningScene:
+    """A second, headless pybullet client with the robot and boxes for the obstacles, to check
+    planned trajectories for collisions before they run (the live cell is never teleported)."""
+
+    def __init__(self, folder: Path):
+        from pybullet_utils.bullet_client import BulletClient
+
+        from skills.cell.gripper import write_robot_urdf
+        from skills.motion import JOINT_NAMES
+
+        self.p = BulletClient(connection_mode=pybullet.DIRECT)
+        urdf = write_robot_urdf(folder, visual=False)
+        self.robot = int(self.p.loadURDF(str(urdf), basePosition=[0, 0, 0], useFixedBase=True))
+        index = {self.p.getJointInfo(self.robot, j)[1].decode(): j for j in range(self.p.getNumJoints(self.robot))}
+        self.joints = [index[n] for n in JOINT_NAMES]
+        self.obstacles: dict[str, int] = {}
+
+    def add_box(self, name: str, T_world_box: F64, lo: F64, hi: F64, margin: float = 0.0) -> None:
+        half = ((hi - lo) / 2.0 + margin).tolist()
+        col = self.p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half, collisionFramePosition=((hi + lo) / 2.0).tolist())
+        self.obstacles[name] = int(self.p.createMultiBody(0.0, col, -1, basePosition=T_world_box[:3, 3].tolist(),
+                                                          baseOrientation=_quat_xyzw(T_world_box[:3, :3])))
+
+    def remove(self, name: str) -> None:
+        if name in self.obstacles:
+            self.p.removeBody(self.obstacles.pop(name))
+
+    def first_collision(self, qs: F64, every: int = 10) -> str:
+        """The obstacle that a configuration of ``qs`` (N, 6) touches, "" when none."""
+        names = {v: k for k, v in self.obstacles.items()}
+        for q in list(qs[::every]) + [qs[-1]]:
+            for j, x in zip(self.joints, q, strict=True):
+                self.p.resetJointState(self.robot, j, float(x))
+            self.p.performCollisionDetection()
+            for c in self.p.getContactPoints(bodyA=self.robot):
+                if int(c[3]) >= 1 and int(c[2]) in names:
+                    return f"{names[int(c[2])]} (robot link {int(c[3])})"
+        return ""
+
+    def close(self) -> None:
+        self.p.disconnect()
+
+
+class _NoModel:
+    parts: dict[str, Any] = {}
+    locations: dict[str, Any] = {}
+    affordances: dict[str, Any] = {}
+    initial_objects: tuple[tuple[str, str], ...] = ()
+
+
+# ----------------------------------------------------------------------------- the assembly
+
+class Assembly:
+    """A plan's product in the cell: the fixture, the parts, and the robot's pick and place."""
+
+    def __init__(self, plan: Plan, reference: Reference, rng: np.random.Generator, gui: bool = False,
+                 use_meshes: bool = True):
+        self.plan = plan
+        self.reference = reference
+        self.rng = rng
+        self.cell = Cell(_NoModel(), rng, gui=gui)
+        self.p = self.cell.p
+        self.ids: dict[str, int] = {}
+        self.com: dict[str, F64] = {}
+        self.geometry = {g.name: g for g in reference.parts}
+        self.use_meshes = use_meshes and all(g.mesh.is_file() for g in reference.parts)
+        self.result = RunResult(plan.product)
+        self._held: tuple[str, int] | None = None
+        import tempfile
+        self._tmp = tempfile.TemporaryDirectory(prefix="cobot_placement_")
+        self.scene = PlanningScene(Path(self._tmp.name))
+        self._build()
+        names = {v: k for k, v in self.ids.items()} | {self.cell.table_id: "table", self.fixture_id: "fixture"}
+        names.update({b: n for n, b in self.racks.items()})
+        self.monitor = ContactMonitor(self.cell, names)
+        self.cell.monitors.append(self.monitor)
+
+    # ------------------------------------------------------------------ scene
+    def _geometry(self, name: str) -> PartGeometry:
+        g = self.geometry.get(name)
+        if g is None:
+            kind = self.plan.part_type(name)
+            g = next((x for x in self.reference.parts if x.type == kind), None)
+        if g is None:
+            raise PlacementError(f"no geometry for '{name}' in the reference ({self.reference.source})")
+        return g
+
+    def _body(self, name: str, T_world_body: F64, static: bool) -> int:
+        g = self._geometry(name)
+        lo, hi = np.array(g.bbox_min_m), np.array(g.bbox_max_m)
+        color = {"seating": (0.75, 0.55, 0.3, 1), "leg": (0.55, 0.35, 0.2, 1), "back": (0.7, 0.5, 0.25, 1)}.get(
+            g.type, (0.6, 0.6, 0.6, 1))
+        if self.use_meshes:
+            kwargs: dict[str, Any] = dict(fileName=str(g.mesh), meshScale=[0.001] * 3,
+                                          collisionFramePosition=list(g.mesh_position_m),
+                                          collisionFrameOrientation=list(g.mesh_quaternion_xyzw))
+            col = self.p.createCollisionShape(pybullet.GEOM_MESH, flags=pybullet.GEOM_FORCE_CONCAVE_TRIMESH if static else 0,
+                                              **kwargs)
+            vis = self.p.createVisualShape(pybullet.GEOM_MESH, fileName=str(g.mesh), meshScale=[0.001] * 3,
+                                           visualFramePosition=list(g.mesh_position_m),
+                                           visualFrameOrientation=list(g.mesh_quaternion_xyzw), rgbaColor=list(color))
+            volume = stl_volume_m3(g.mesh)
+        else:
+            half = ((hi - lo) / 2.0).tolist()
+            center = ((hi + lo) / 2.0).tolist()
+            col = self.p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half, collisionFramePosition=center)
+            vis = self.p.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, visualFramePosition=center,
+                                           rgbaColor=list(color))
+            volume = float(np.prod(hi - lo))
+        mass = 0.0 if static else DENSITY_KG_M3 * volume
+        body = int(self.p.createMultiBody(mass, col, vis, basePosition=T_world_body[:3, 3].tolist(),
+                                          baseOrientation=_quat_xyzw(T_world_body[:3, :3]),
+                                          baseInertialFramePosition=((hi + lo) / 2.0).tolist()))
+        self.p.changeDynamics(body, -1, lateralFriction=0.9)
+        self.cell.add_body(name, body)
+        self.ids[name] = body
+        self.com[name] = (hi + lo) / 2.0
+        return body
+
+    def _build(self) -> None:
+        root = self.plan.root
+        g = self._geometry(root)
+        fx, fy = FIXTURE_XY
+        h = FIXTURE_HEIGHT_M
+        self.fixture_id = self.cell.add_box("fixture", (FIXTURE_SECTION_M, FIXTURE_SECTION_M, h), 0.0, (fx, fy, h / 2.0),
+                                            (0.3, 0.3, 0.35, 1.0))
+        # the seating's lowest face (its y min) on the post
+        self.T_world_root = _T(R_WORLD_ROOT, (fx, fy, h - g.bbox_min_m[1]))
+        self._body(root, self.T_world_root, static=True)
+        self.racks: dict[str, int] = {}
+        x = PARTS_ROW_X0
+        for step in self.plan.steps:
+            geo = self._geometry(step)
+            lo, hi = np.array(geo.bbox_min_m), np.array(geo.bbox_max_m)
+            noise = self.rng.uniform(-0.005, 0.005, 2)
+            if geo.type == "back" or (hi - lo)[0] > GRIPPER.max_gap:
+                # upright in a rack: its y up, its thin z across the cell's x (the fingers' axis)
+                R = R_WORLD_ROOT
+                T = _T(R, (BACK_RACK_XY[0] + noise[0], BACK_RACK_XY[1] + noise[1], 0.002 - lo[1]))
+                thick = hi[2] - lo[2]
+                for side in (-1, 1):
+                    cx = T[0, 3] + side * (thick / 2.0 + 0.001 + 0.01)
+                    self.racks[f"rack{len(self.racks)}"] = self.cell.add_box(
+                        f"rack{len(self.racks)}:{step}", (0.02, (hi - lo)[0] + 0.04, 0.05), 0.0,
+                        (cx, T[1, 3], 0.025), (0.3, 0.3, 0.35, 1.0))
+            else:
+                # standing on its seat end (its y up), faces along the cell's axes
+                T = _T(_rot(0, math.pi / 2), (x + noise[0], PARTS_ROW_Y + noise[1], 0.001 - lo[1]))
+                x += PARTS_ROW_STEP
+            self._body(step, T, static=False)
+        for c in self.plan.constraints:  # pegs and holes are not modelled: a child passes through its parent
+            if c.child in self.ids and c.parent in self.ids:
+                self.p.setCollisionFilterPair(self.ids[c.child], self.ids[c.parent], -1, -1, 0)
+        for _ in range(100):
+            self.cell.step_idle()
+        self.scene.add_box("table", _T(np.eye(3), (0.45, 0.0, -0.03)), np.array([-0.8, -1.0, -0.02]), np.array([0.8, 1.0, 0.02]))
+        self.scene.add_box("fixture", _T(np.eye(3), (fx, fy, h / 2.0)), -np.array([0.05, 0.05, h / 2.0]),
+                           np.array([0.05, 0.05, h / 2.0]), 0.01)
+        for name in [root] + list(self.plan.steps):
+            self._scene_part(name)
+
+    def _scene_part(self, name: str) -> None:
+        g = self._geometry(name)
+        self.scene.remove(name)
+        self.scene.add_box(name, self.T_world(name) if name != self.plan.root else self.T_world_root,
+                           np.array(g.bbox_min_m), np.array(g.bbox_max_m), 0.01)
+
+    # ------------------------------------------------------------------ helpers
+    def T_world(self, name: str) -> F64:
+        """The body frame of a part in the cell (pybullet reports its centre of mass)."""
+        pos, orn = self.p.getBasePositionAndOrientation(self.ids[name])
+        T_world_com = _T(_R_from_xyzw(orn), pos)
+        return T_world_com @ _T(np.eye(3), -self.com[name])
+
+    def T_world_tcp(self) -> F64:
+        q, _ = self.cell.joint_state()
+        return np.asarray(self.cell.T_world_base @ self.cell.kin.fk(q))
+
+    def _ik_elbow_up(self, T_world_tcp: F64, q_now: F64) -> F64:
+        """IK seeded from the home posture turned towards the target (elbow up, wrist above),
+        unwrapped towards ``q_now``; the branch then carries along the straight moves."""
+        home = np.array(HOME_Q)
+        p_home = (self.cell.T_world_base @ self.cell.kin.fk(home))[:3, 3]
+        p = T_world_tcp[:3, 3]
+        seed = home.copy()
+        seed[0] = math.atan2(p[1], p[0]) - math.atan2(p_home[1], p_home[0])
+        q = self.cell.ik_world(T_world_tcp, seed)
+        # the same posture, each joint wrapped by 2 pi towards the current configuration
+        q = q + 2 * math.pi * np.round((q_now - q) / (2 * math.pi))
+        lo, hi = np.array(self.cell.limits.position_min), np.array(self.cell.limits.position_max)
+        return np.where((q < lo) | (q > hi), q - 2 * math.pi * np.round((q_now - q) / (2 * math.pi)), q)
+
+    def _ik_path(self, poses: list[F64], q_start: F64) -> list[F64]:
+        wps = [q_start]
+        for T in poses:
+            q = self.cell.ik_world(T, wps[-1])
+            if np.abs(q - wps[-1]).max() > MAX_JOINT_STEP_RAD:
+                raise PlacementError(f"IK jumps {np.abs(q - wps[-1]).max():.2f} rad between path points")
+            wps.append(q)
+        return wps
+
+    def _plan(self, poses: list[F64], q_start: F64) -> Trajectory:
+        return plan_path(np.array(self._ik_path(poses, q_start)), self.cell.limits, self.cell.kin)
+
+    def _run(self, traj: Trajectory, part: str, phase: str) -> ExecutionReport:
+        report = self.cell.execute(traj)
+        self.result.trajectories.append({
+            "record": "trajectory", "part": part, "phase": phase, "planner": report.planner,
+            "duration_s": round(report.duration_s, 4), "peak_velocity_ratio": round(report.peak_velocity_ratio, 4),
+            "peak_acceleration_ratio": round(report.peak_acceleration_ratio, 4),
+            "peak_tool_speed": round(report.peak_tool_speed, 4),
+            "max_tool_tracking_error_m": round(report.max_tool_tracking_error_m, 5)})
+        return report
+
+    def _line(self, T0: F64, T1: F64, n: int = LINE_POINTS) -> list[F64]:
+        out = []
+        for k in range(1, n):
+            s = k / (n - 1)
+            out.append(_T(_slerp(T0[:3, :3], T1[:3, :3], s), T0[:3, 3] + s * (T1[:3, 3] - T0[:3, 3])))
+        return out
+
+    def _arc(self, T0: F64, T1: F64, height: float) -> list[F64]:
+        """Up from T0 to ``height``, across, down to T1; the orientation turns on the way."""
+        up = T0[:3, 3].copy()
+        up[2] = max(height, up[2])
+        down = T1[:3, 3].copy()
+        down[2] = max(height, down[2])
+        out = []
+        for k in range(1, TRANSFER_POINTS + 1):
+            s = k / TRANSFER_POINTS
+            p = up + s * (down - up)
+            out.append(_T(_slerp(T0[:3, :3], T1[:3, :3], s), p))
+        return [_T(T0[:3, :3], up)] + out + self._line(out[-1], T1)
+
+    def _free_axis_goals(self, c: Constraint) -> list[tuple[float, F64]]:
+        """Goals ``(angle [rad], T_parent_child)`` within the constraint's rotation ranges."""
+        T = pose(c.position_m, c.quaternion_wxyz)
+        goals = [(0.0, T)]
+        for axis in c.dof.free_rotation_axes():
+            lo, hi = c.dof.rotation_rpy_rad[2 * axis], c.dof.rotation_rpy_rad[2 * axis + 1]
+            n = int(math.floor((hi - lo) / DOF_STEP_RAD + 1e-9))
+            angles = sorted({round(lo + k * DOF_STEP_RAD, 9) for k in range(n + 1)} - {0.0}, key=lambda a: (abs(a), a))
+            goals += [(a, T @ _T(_rot(axis, a), (0, 0, 0))) for a in angles
+                      if not any(abs(abs(a - b) - 2 * math.pi) < 1e-6 for b, _ in goals)]
+        return goals
+
+    def _outside_outline(self, T_world_tcp: F64, parent: str) -> bool:
+        """The flange and the wrist behind it stay outside the parent's outline (in its plane)."""
+        T_parent = self.T_world(parent) if parent != self.plan.root else self.T_world_root
+        g = self._geometry(parent)
+        lo, hi = np.array(g.bbox_min_m), np.array(g.bbox_max_m)
+        z = T_world_tcp[:3, 2]
+        for back in (GRIPPER.tcp_offset, GRIPPER.tcp_offset + 0.12):
+            p = np.linalg.inv(T_parent) @ np.append(T_world_tcp[:3, 3] - back * z, 1.0)
+            inside = all(lo[i] - OUTLINE_CLEARANCE_M < p[i] < hi[i] + OUTLINE_CLEARANCE_M for i in (0, 2))
+            if inside and (z @ T_parent[:3, 1]) > -0.5:  # a tool reaching under the outline from its side
+                return False
+        return True
+
+    # ------------------------------------------------------------------ gripping
+    def _grasp(self, part: str) -> tuple[bool, str]:
+        self.cell.set_gripper(0.0)
+        body = self.ids[part]
+        contact = [len(self.p.getContactPoints(bodyA=self.cell.robot_id, bodyB=body, linkIndexA=link)) > 0
+                   for link in self.cell.finger_joints]
+        gap = self.cell.finger_gap()
+        if not all(contact) or gap < 0.005:
+            return False, f"grasp failed: contacts {contact}, gap {gap * 1000:.1f} mm"
+        tcp = self.p.getLinkState(self.cell.robot_id, self.cell.tcp_link)
+        pos, orn = self.p.getBasePositionAndOrientation(body)
+        inv_pos, inv_orn = self.p.invertTransform(tcp[4], tcp[5])
+        rel_pos, rel_orn = self.p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
+        cid = self.p.createConstraint(self.cell.robot_id, self.cell.tcp_link, body, -1, pybullet.JOINT_FIXED, [0, 0, 0],
+                                      parentFramePosition=rel_pos, childFramePosition=[0, 0, 0],
+                                      parentFrameOrientation=rel_orn, childFrameOrientation=[0, 0, 0, 1])
+        self.p.changeConstraint(cid, maxForce=200.0)
+        self._held = (part, cid)
+        self.monitor.held = body
+        return True, ""
+
+    def _release(self) -> None:
+        if self._held is not None:
+            self.p.removeConstraint(self._held[1])
+            self._held = None
+        self.cell.set_gripper(GRIPPER.max_gap)
+        self.monitor.held = None
+
+    def _grasp_pose(self, part: str) -> F64:
+        """``T_world_tcp`` for picking ``part`` where it stands."""
+        g = self._geometry(part)
+        T = self.T_world(part)
+        lo, hi = np.array(g.bbox_min_m), np.array(g.bbox_max_m)
+        if g.type == "back" or (hi - lo)[0] > GRIPPER.max_gap:
+            # from above, fingers across the part's z (its thickness)
+            p = T[:3, :3] @ np.array([(lo[0] + hi[0]) / 2, hi[1] - TOP_GRASP_DEPTH_M, (lo[2] + hi[2]) / 2]) + T[:3, 3]
+            z_tool = -T[:3, 1]
+            y_tool = T[:3, 2]
+        else:
+            # from the side, tool horizontal towards the part's +z face seen from the robot's side
+            p = T[:3, :3] @ np.array([(lo[0] + hi[0]) / 2, hi[1] - LEG_GRASP_FROM_END_M, (lo[2] + hi[2]) / 2]) + T[:3, 3]
+            faces = [T[:3, 0], -T[:3, 0], T[:3, 2], -T[:3, 2]]
+            radial = np.array([p[0], p[1], 0.0]) / np.linalg.norm(p[:2])
+            z_tool = max(faces, key=lambda f: float(f @ radial))  # pointing away from the robot
+            z_tool = z_tool - (z_tool @ np.array([0, 0, 1.0])) * np.array([0, 0, 1.0])
+            z_tool /= np.linalg.norm(z_tool)
+            y_tool = np.cross(np.array([0, 0, 1.0]), z_tool)
+        x_tool = np.cross(y_tool, z_tool)
+        return _T(np.column_stack([x_tool, y_tool, z_tool]), p)
+
+    # ------------------------------------------------------------------ one step
+    def _raised(self, T: F64, height: float) -> F64:
+        out = T.copy()
+        out[2, 3] = max(out[2, 3], height)
+        return out
+
+    def _transit(self, T_from: F64, T_to: F64, q_now: F64) -> tuple[Trajectory | None, Trajectory, list[F64]]:
+        """Up to a safe height, a joint move above ``T_to``, straight down to it: three
+        trajectories (the first None when already high), planned before any moves."""
+        T_up = self._raised(T_from, SAFE_HEIGHT_M)
+        t_up = None
+        q_up = q_now
+        if not np.allclose(T_up, T_from):
+            t_up = self._plan(self._line(T_from, T_up), q_now)
+            q_up = np.array(t_up.q[-1])
+        T_above = self._raised(T_to, SAFE_HEIGHT_M)
+        q_above = self._ik_elbow_up(T_above, q_up)
+        t_joint = plan_point_to_point(q_up, q_above, self.cell.limits, self.cell.kin)
+        down = self._ik_path(self._line(T_above, T_to), q_above) if not np.allclose(T_above, T_to) else [q_above]
+        return t_up, t_joint, down
+
+    def _go(self, plans: tuple[Trajectory | None, Trajectory, list[F64]], part: str, phase: str) -> None:
+        t_up, t_joint, down = plans
+        if t_up is not None:
+            self._run(t_up, part, phase + ":up")
+        self._run(t_joint, part, phase + ":joint")
+        if len(down) > 1:
+            q_now, _ = self.cell.joint_state()
+            self._run(plan_path(np.array([q_now] + down[1:]), self.cell.limits, self.cell.kin), part, phase + ":down")
+
+    def place_step(self, c: Constraint) -> PartResult:
+        part = c.child
+        q_now, _ = self.cell.joint_state()
+        T_grasp = self._grasp_pose(part)
+        T_pre = _T(T_grasp[:3, :3], T_grasp[:3, 3] - T_grasp[:3, 2] * 0.12)  # back along the tool axis
+        self.cell.set_gripper(GRIPPER.max_gap)
+        self._go(self._transit(self.T_world_tcp(), T_pre, q_now), part, "to-part")
+        q_now, _ = self.cell.joint_state()
+        self._run(self._plan(self._line(T_pre, T_grasp), q_now), part, "approach-part")
+        ok, why = self._grasp(part)
+        self.scene.remove(part)
+        if not ok:
+            self._release()
+            return PartResult(part, "", False, math.inf, math.inf, True, note=why)
+        T_part_tcp = np.linalg.inv(self.T_world(part)) @ self.T_world_tcp()
+        T_lift = self.T_world_tcp()
+        T_lift[2, 3] += 0.10
+        q_now, _ = self.cell.joint_state()
+        self._run(self._plan(self._line(self.T_world_tcp(), T_lift), q_now), part, "lift")
+        # choose the goal within the degrees of freedom: the first whose motions plan and verify
+        T_parent = self.T_world_root if c.parent == self.plan.root else self.T_world(c.parent)
+        errors = []
+        for angle, T_pc in self._free_axis_goals(c):
+            T_goal_part = T_parent @ T_pc
+            T_goal = T_goal_part @ T_part_tcp
+            if not self._outside_outline(T_goal, c.parent):
+                errors.append(f"{math.degrees(angle):.0f} deg: the wrist would be inside the parent's outline")
+                continue
+            T_app_part = T_goal_part.copy()
+            T_app_part[:3, 3] += T_goal_part[:3, 1] * APPROACH_M
+            T_app = T_app_part @ T_part_tcp
+            T_out = T_app.copy()
+            if abs(T_goal[2, 2]) < 0.5:  # a horizontal tool comes in from outside the parent
+                T_out[:3, 3] -= 0.15 * T_goal[:3, 2]
+            try:
+                q_now, _ = self.cell.joint_state()
+                transit = self._transit(self.T_world_tcp(), T_out, q_now)
+                q_out = transit[2][-1]
+                to_app = self._ik_path(self._line(T_out, T_app), q_out) if not np.allclose(T_out, T_app) else [q_out]
+                insert = self._ik_path(self._line(T_app, T_goal), to_app[-1])
+                t_app = plan_path(np.array(to_app), self.cell.limits, self.cell.kin) if len(to_app) > 1 else None
+                t_in = plan_path(np.array(insert), self.cell.limits, self.cell.kin)
+                qs = [t.q for t in (transit[0], transit[1], t_app, t_in) if t is not None] + [np.array(transit[2])]
+                hit = next((h for h in (self.scene.first_collision(q) for q in qs) if h), "")
+                if hit:
+                    raise PlacementError(f"the robot would touch {hit}")
+            except (MotionError, PlacementError) as error:
+                errors.append(f"{math.degrees(angle):.0f} deg: {error}")
+                continue
+            self._go(transit, part, "transfer")
+            if t_app is not None:
+                q_now, _ = self.cell.joint_state()
+                self._run(plan_path(np.array([q_now] + to_app[1:]), self.cell.limits, self.cell.kin), part, "approach-slot")
+            q_now, _ = self.cell.joint_state()
+            self._run(plan_path(np.array([q_now] + insert[1:]), self.cell.limits, self.cell.kin), part, "insert")
+            self._release()
+            joined, slot = self._join(part, c.parent)
+            q_now, _ = self.cell.joint_state()
+            T_back = self.T_world_tcp()
+            T_away = T_back.copy()
+            T_away[:3, 3] -= T_back[:3, 2] * 0.12
+            self._run(self._plan(self._line(T_back, T_away), q_now), part, "retreat")
+            self._scene_part(part)
+            return PartResult(part, slot, joined, 0.0, 0.0, False, math.degrees(angle))
+        self._release()
+        raise PlacementError(f"no goal of '{part}' within its degrees of freedom could be planned: " + "; ".join(errors))
+
+    def _join(self, part: str, parent: str) -> tuple[bool, str]:
+        """Form the joint if ``part`` lies within the tolerance of a free reference slot."""
+        self.cell.hold(0.05)
+        slot, pos_err, ori_err = self.slot_error(part)
+        if slot and pos_err <= self.reference.tolerance_position_m and ori_err <= self.reference.tolerance_orientation_deg:
+            parent_id = self.ids[parent]
+            ppos, porn = self.p.getBasePositionAndOrientation(parent_id)
+            cpos, corn = self.p.getBasePositionAndOrientation(self.ids[part])
+            ipos, iorn = self.p.invertTransform(ppos, porn)
+            rpos, rorn = self.p.multiplyTransforms(ipos, iorn, cpos, corn)
+            cid = self.p.createConstraint(parent_id, -1, self.ids[part], -1, pybullet.JOINT_FIXED, [0, 0, 0],
+                                          parentFramePosition=rpos, childFramePosition=[0, 0, 0],
+                                          parentFrameOrientation=rorn, childFrameOrientation=[0, 0, 0, 1])
+            self.p.changeConstraint(cid, maxForce=500.0)
+            self._taken.add(slot)
+            return True, slot
+        return False, slot
+
+    def slot_error(self, part: str) -> tuple[str, float, float]:
+        """The nearest free reference slot for ``part``'s type: (slot, position [m], angle of y axes [deg])."""
+        T_root_part = np.linalg.inv(self.T_world_root) @ self.T_world(part)
+        kind = self.plan.part_type(part)
+        slots = [s for s in self.reference.slots if s.child_type == kind and s.ref_id not in self._taken]
+        if not slots:
+            return "", math.inf, math.inf
+        s = min(slots, key=lambda s: position_error_m(T_root_part, s.matrix()))
+        return s.ref_id, position_error_m(T_root_part, s.matrix()), axis_error_deg(T_root_part, s.matrix())
+
+    # ------------------------------------------------------------------ the whole plan
+    def run(self) -> RunResult:
+        self._taken: set[str] = set()
+        for c in self.plan.ordered_constraints():
+            try:
+                result = self.place_step(c)
+            except (PlacementError, MotionError) as error:
+                result = PartResult(c.child, "", False, math.inf, math.inf, True, note=str(error))
+                self._release()
+                try:
+                    q_now, _ = self.cell.joint_state()
+                    self.cell.execute(plan_point_to_point(q_now, np.array(HOME_Q), self.cell.limits, self.cell.kin))
+                except MotionError:
+                    pass
+            self.result.parts.append(result)
+            self.cell.hold(RELEASE_SETTLE_S)
+        self.cell.hold(SETTLE_S)
+        # measure every placed part against the slot it took (or the nearest one)
+        taken_by = {r.part: r.slot for r in self.result.parts}
+        for r in self.result.parts:
+            if not math.isfinite(r.position_error_mm) and r.note:
+                continue
+            T_root_part = np.linalg.inv(self.T_world_root) @ self.T_world(r.part)
+            slot = next((s for s in self.reference.slots if s.ref_id == taken_by.get(r.part)), None)
+            if slot is None:
+                kind = self.plan.part_type(r.part)
+                cands = [s for s in self.reference.slots if s.child_type == kind]
+                slot = min(cands, key=lambda s: position_error_m(T_root_part, s.matrix())) if cands else None
+            if slot is None:
+                r.fallen, r.note = True, "no reference slot for its type"
+                continue
+            r.slot = slot.ref_id
+            r.position_error_mm = 1000.0 * position_error_m(T_root_part, slot.matrix())
+            r.orientation_error_deg = axis_error_deg(T_root_part, slot.matrix())
+            r.fallen = (r.position_error_mm > 1000.0 * self.reference.tolerance_position_m
+                        or r.orientation_error_deg > self.reference.tolerance_orientation_deg)
+        self.result.robot_contacts = dict(sorted(self.monitor.counts.items()))
+        self.result.sim_time_s = self.cell.sim_time_s
+        return self.result
+
+    def close(self) -> None:
+        self.scene.close()
+        self.cell.close()
+        self._tmp.cleanup()
+
+
+def execute_plan(plan: Plan, seed: int = 0, gui: bool = False, reference: Reference | None = None,
+                 use_meshes: bool = True) -> RunResult:
+    """Assemble ``plan``'s product in a new cell and measure each part (see the module docstring)."""
+    ref = reference if reference is not None else load_reference(plan.product)
+    assembly = Assembly(plan, ref, np.random.default_rng(seed), gui=gui, use_meshes=use_meshes)
+    try:
+        return assembly.run()
+    finally:
+        assembly.close()
+
+
+def write_log(result: RunResult, out_dir: Path) -> Path:
+    """``out_dir/run.jsonl``: trajectories, parts, and a summary, one JSON object a line."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / "run.jsonl"
+    lines = [json.dumps(t, sort_keys=False) for t in result.trajectories]
+    lines += [json.dumps(p.record(), sort_keys=False) for p in result.parts]
+    lines.append(json.dumps({"record": "summary", "product": result.product, "parts": len(result.parts),
+                             "fallen": result.fallen, "trajectories": len(result.trajectories),
+                             "robot_contacts": result.robot_contacts, "sim_time_s": round(result.sim_time_s, 3)}))
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def run_plan_file(path: str | Path, seed: int, out_dir: Path, gui: bool = False) -> int:
+    """Run a ``kind: plan`` file in the simulated cell; 0 when no part fell, 1 otherwise, 2 on bad input."""
+    try:
+        plan = read_plan(path)
+        reference = load_reference(plan.product)
+    except InputError as error:
+        for d in error.diagnostics:
+            print(d, file=sys.stderr)
+        return 2
+    result = execute_plan(plan, seed=seed, gui=gui, reference=reference)
+    write_log(result, Path(out_dir))
+    for r in result.parts:
+        print(f"{r.part}: {r.position_error_mm:.1f} mm, {r.orientation_error_deg:.1f} deg"
+              + (" FALLEN" if r.fallen else "") + (f" ({r.note})" if r.note else ""), file=sys.stderr)
+    return 1 if result.fallen else 0
