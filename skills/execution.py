@@ -62,3 +62,18 @@ class WorldExecutor:
         message = "" if status == Status.SUCCESS else failure_message(tree)
         return ExecutionOutcome(status == Status.SUCCESS, self.world.state(), message,
                                 self.world.sim_time_s - start, reports)
+
+
+class SimExecutor(WorldExecutor):
+    """A :class:`WorldExecutor` on a fresh simulated cell: the UR10 and the simulated human
+    (:class:`skills.simworld.SimWorld`), headless unless ``gui``."""
+
+    def __init__(self, model: Model, seed: int = 0, gui: bool = False, timeout_s: float = 600.0):
+        from skills.simworld import SimWorld
+
+        super().__init__(SimWorld(model, seed=seed, gui=gui), timeout_s)
+
+    def close(self) -> None:
+        close = getattr(self.world, "close", None)
+        if close is not None:
+            close()

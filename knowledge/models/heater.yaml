@@ -14,9 +14,9 @@ agents:
   robot: {type: robot}
 
 locations:
-  table:    {kind: surface, position: [0.60, -0.45, 0.0], doc: "storage area where the parts arrive"}
-  fixture:  {kind: surface, position: [0.60, 0.15, 0.0], doc: "assembly fixture"}
-  handover: {kind: pose, position: [0.45, 0.55, 0.30], doc: "where the robot presents a part to the human"}
+  table:    {kind: surface, position: [0.60, -0.40, 0.0], doc: "storage area where the parts arrive"}
+  fixture:  {kind: surface, position: [0.72, 0.15, 0.0], doc: "assembly fixture"}
+  handover: {kind: pose, position: [0.70, 0.40, 0.30], doc: "where the robot presents a part to the human"}
   home:     {kind: pose, doc: "the robot's rest pose"}
 
 parts:

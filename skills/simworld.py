@@ -1,0 +1,487 @@
+"""The simulated world: the pybullet cell with the UR10, the simulated human beside it, speed
+and separation monitoring, and perception — as a :class:`skills.world.World` for skills.
+
+One tick of a tree, then :meth:`SimWorld.step`: the robot's running motion (a generator of
+the cell, :mod:`skills.cell`) sets the joint commands of one control period (8 ms), the
+simulated human moves, the physics advances.  The robot carries out its atomic steps through
+the cell's verified trajectories; the human its steps as commands of
+:class:`skills.human.SimulatedHuman`; the result is read back through
+:class:`skills.perception.Perception`, never assumed.
+
+Compounds are real: an inserted part is fixed to the object it went onto (the human's part
+world keeps the joins), so picking a heater+base by its heater lifts the base too.
+
+Deviations for tests and the demo (``deviations=``, each happens once):
+
+- ``grasp-fail``: the part the robot is about to grasp first slides 0.25 m away;
+- ``human-other-part``: the human's first pick takes another free part than asked;
+- ``unknown-state``: the human's first placement goes to another surface than asked;
+- ``human-idle``: the human waits 4 s before its first command.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Generator, Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from knowledge.model import Model
+from knowledge.proposals import Action
+from knowledge.state import HELD, ProcessState
+from skills.cell import CONTROL_PERIOD_S, Cell, ExecutionReport, PickPlaceResult
+from skills.human import (
+    Drop,
+    HumanLayout,
+    Insert,
+    Pick,
+    Place,
+    Receive,
+    Retreat,
+    SimulatedHuman,
+    Wait,
+)
+from skills.human.pybullet_world import PyBulletWorld, create_human
+from skills.perception import Perception, observe_cell
+from skills.safety import CollaborativeZone, SpeedSeparationMonitor, cell_braking
+from skills.spec import StepSpec
+from skills.world import FAILED, STOPPED, SUCCEEDED, Job, Perceived
+
+DEVIATIONS = ("grasp-fail", "human-other-part", "unknown-state", "human-idle")
+#: Spacing [m] of the slots in which parts are put down on a surface.
+SLOT_PITCH_M = 0.12
+#: How long a human step may take before it counts as failed [s].
+HUMAN_STEP_TIMEOUT_S = 60.0
+#: Where the simulated human stands: across the table from the robot, hands resting close to
+#: the body so that the robot can work on the table without reaching into them.
+HUMAN_LAYOUT = HumanLayout(rest_forward=0.10)
+#: The collaborative zone [m]: the table in front of the human (reduced robot speed inside).
+DEFAULT_ZONE = CollaborativeZone((0.55, -0.9, -0.05), (1.4, 0.9, 1.2))
+
+
+@dataclass
+class _RobotJob:
+    job: Job
+    steps: Generator[None, None, Any]
+    stopping: bool = False
+
+
+@dataclass
+class _HumanJob:
+    job: Job
+    command: Any = None
+    done_when: Any = None  #: predicate: the step's effect is there (e.g. a receive's grasp)
+    deadline_s: float = 0.0
+    commands: list[Any] = field(default_factory=list)
+
+
+#: Tool speed [m/s] kept instead of a protective stop while a person is nearer than the
+#: protective separation distance: the cell then runs under power and force limiting
+#: (ISO 10218-2:2025, which absorbed ISO/TS 15066, allows the two methods together).  A design
+#: value of this project, well below the 0.25 m/s reduced speed; a real cell needs a contact
+#: assessment against the body-region limits before it may rely on it.
+PFL_TOOL_SPEED = 0.10
+#: Separation [m] under which the robot stops even under power and force limiting: contact is
+#: only planned at a handover, where the robot stands still while the hand comes in.
+PFL_CLEARANCE_M = 0.05
+
+
+class CollaborativeMonitor:
+    """Speed and separation monitoring with a power-and-force-limiting fallback.
+
+    Far from people the inner :class:`SpeedSeparationMonitor` sets the speed (reduced speed in
+    the collaborative zone, slowing as a person approaches).  Where it would stop the robot
+    (separation below the protective distance) the robot instead continues at
+    :data:`PFL_TOOL_SPEED`, unless the separation is below :data:`PFL_CLEARANCE_M`.  Without
+    the fallback a person working at the shared fixture would hold the robot still for good.
+    ``pfl_time_s`` counts the time spent under the fallback.
+    """
+
+    def __init__(self, ssm: SpeedSeparationMonitor, pfl_speed: float = PFL_TOOL_SPEED,
+                 clearance_m: float = PFL_CLEARANCE_M):
+        self.ssm = ssm
+        self.pfl_speed = pfl_speed
+        self.clearance_m = clearance_m
+        self.pfl_time_s = 0.0
+        self.mode = "free"
+
+    def __call__(self, sim_time_s: float, state: Any) -> float:
+        scale = self.ssm(sim_time_s, state)
+        sep = self.ssm.separation
+        if scale > 0.0 or sep < self.clearance_m:
+            self.mode = self.ssm.mode
+            return scale
+        self.mode = "pfl"
+        self.pfl_time_s += CONTROL_PERIOD_S
+        nominal = getattr(state, "planned_peak_tool_speed", 0.0) or self.pfl_speed
+        return float(min(1.0, self.pfl_speed / nominal))
+
+    @property
+    def separation_m(self) -> float | None:
+        return self.ssm.separation_m
+
+    @property
+    def human_in_zone(self) -> bool:
+        return bool(self.ssm.human_in_zone)
+
+
+class _StopMonitor:
+    """A monitor that brings the robot to a smooth stop when asked (halting a skill)."""
+
+    def __init__(self) -> None:
+        self.stop = False
+
+    def __call__(self, sim_time_s: float, state: Any) -> float:
+        return 0.0 if self.stop else 1.0
+
+
+class SimWorld:
+    """The pybullet cell, the simulated human, safety and perception (see the module doc)."""
+
+    def __init__(self, model: Model, seed: int = 0, gui: bool = False,
+                 deviations: Iterable[str] = (), safety: bool = True):
+        unknown = sorted(set(deviations) - set(DEVIATIONS))
+        if unknown:
+            raise ValueError(f"unknown deviation(s) {', '.join(unknown)}; known: {', '.join(DEVIATIONS)}")
+        self.model = model
+        seeds = np.random.SeedSequence(seed).spawn(4)
+        self.rng = np.random.default_rng(seeds[0])
+        self.cell = Cell(model, np.random.default_rng(seeds[1]), gui=gui)
+        self.period_s = CONTROL_PERIOD_S
+        self.last: dict[str, str] = dict(model.initial_last)
+        self.reports: list[ExecutionReport] = []
+        self.deviations = set(deviations)
+        self.deviation_log: list[tuple[float, str, str]] = []
+        sizes = {n: self.cell.part_types[n].size for n in self.cell.part_ids}
+        locations = {n: self.cell.location_position(n) for n in model.locations}
+        self.human: SimulatedHuman = create_human(
+            self.cell.client, self.cell.part_ids, sizes, np.random.default_rng(seeds[2]),
+            holder=self._other_holder, locations=locations, layout=HUMAN_LAYOUT, visible=gui, t0=0.0)
+        self.parts: PyBulletWorld = self.human.world  # type: ignore[assignment]
+        self.cell.actors.append(self.human)
+        self._stopper = _StopMonitor()
+        self.cell.monitors.append(self._stopper)
+        self.monitor: CollaborativeMonitor | None = None
+        if safety:
+            ssm = SpeedSeparationMonitor(self.human, DEFAULT_ZONE, braking=cell_braking())
+            self.monitor = CollaborativeMonitor(ssm)
+            self.cell.monitors.append(self.monitor)
+        self.perception = Perception(model)
+        self._robot: _RobotJob | None = None
+        self._humans: list[_HumanJob] = []
+        self._seen: tuple[float, Perceived] | None = None
+        self.human_agents = [a.name for a in model.agents.values() if a.type == "human"]
+        self.robot_agents = [a.name for a in model.agents.values() if a.type == "robot"]
+        if len(self.robot_agents) > 1 or len(self.human_agents) > 1:
+            raise ValueError("the simulated cell has one UR10 and one human; this model has "
+                             f"{len(self.robot_agents)} robots and {len(self.human_agents)} humans")
+
+    # -- the World protocol ----------------------------------------------------------------
+
+    @property
+    def sim_time_s(self) -> float:
+        return self.cell.sim_time_s
+
+    def close(self) -> None:
+        self.cell.close()
+
+    def __enter__(self) -> SimWorld:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def perceive(self) -> Perceived:
+        now = self.sim_time_s
+        if self._seen is not None and self._seen[0] == now:
+            return self._seen[1]
+        obs = observe_cell(self.cell, holders=[self.human.holding])
+        state = self.perception.perceive(obs)
+        seen = Perceived(tuple(state.objects), state.known, tuple(state.reasons))
+        self._seen = (now, seen)
+        return seen
+
+    def state(self) -> ProcessState:
+        return self.perceive().state(self.last)
+
+    def record(self, action: Action) -> None:
+        for agent in action.agents:
+            self.last[agent] = action.name
+
+    def start(self, step: StepSpec) -> Job:
+        job = Job(step, started_s=self.sim_time_s)
+        if step.agent_type == "robot":
+            if self._robot is not None:
+                job.finish(FAILED, self.sim_time_s, "the robot is busy with another step")
+                return job
+            self._robot = _RobotJob(job, self._robot_steps(step))
+        else:
+            self._start_human(job)
+        return job
+
+    def stop(self, job: Job) -> None:
+        if job.done:
+            return
+        if self._robot is not None and self._robot.job is job:
+            self._robot.stopping = True
+            self._stopper.stop = True
+            return
+        for h in self._humans:
+            if h.job is job:
+                job.finish(STOPPED, self.sim_time_s, "stopped")
+        self._humans = [h for h in self._humans if not h.job.done]
+
+    def step(self) -> None:
+        robot = self._robot
+        advanced = False
+        if robot is not None:
+            if robot.stopping and self._at_rest():
+                robot.steps.close()
+                robot.job.finish(STOPPED, self.sim_time_s, "stopped")
+                self._stopper.stop = False
+                self._robot = None
+            else:
+                try:
+                    next(robot.steps)
+                    advanced = True
+                except StopIteration as done:
+                    self._finish_robot(robot, done.value)
+                except Exception as exc:  # a planning failure is the step's failure, with its reason
+                    robot.job.finish(FAILED, self.sim_time_s, f"{type(exc).__name__}: {exc}")
+                    self._robot = None
+        if advanced:
+            self.cell.step()
+        else:
+            self.cell.step_idle()
+        self._poll_humans()
+
+    # -- robot -----------------------------------------------------------------------------
+
+    def _at_rest(self) -> bool:
+        _, dq = self.cell.joint_state()
+        return float(np.abs(dq).max()) < 1e-3
+
+    def _finish_robot(self, robot: _RobotJob, result: Any) -> None:
+        self._robot = None
+        if isinstance(result, PickPlaceResult):
+            self.reports.extend(result.reports)
+            robot.job.reports.extend(result.reports)
+            if not result.ok:
+                robot.job.finish(FAILED, self.sim_time_s, result.reason)
+                return
+        elif isinstance(result, ExecutionReport):
+            self.reports.append(result)
+            robot.job.reports.append(result)
+        robot.job.finish(SUCCEEDED, self.sim_time_s)
+
+    def _body_of(self, obj: str, place: str | None) -> str:
+        """The body standing for an object: a part's own body, or a compound's root."""
+        names = [n for n in self.cell.part_ids if self.cell.part_types[n].name == obj]
+        if names:
+            return names[0]
+        members = set(self.model.components(obj))
+        for name in self.cell.part_ids:
+            root = self.parts.root(name)
+            group = {self.cell.part_types[n].name for n in self.cell.part_ids if self.parts.root(n) == root}
+            if group == members:
+                return root
+        raise KeyError(f"no body makes up {obj}")
+
+    def _grasp_body(self, obj: str) -> str:
+        """The member of an object that the robot's gripper takes."""
+        root = self._body_of(obj, None)
+        members = [n for n in self.cell.part_ids if self.parts.root(n) == root]
+        graspable = [n for n in members if self.cell.robot_may_grasp(self.cell.part_types[n].name)]
+        if not graspable:
+            raise KeyError(f"the robot can grasp no part of {obj}")
+        return graspable[-1]
+
+    def _slot(self, surface: str, obj: str) -> np.ndarray:
+        """A free spot on a surface for the bottom centre of ``obj`` [m]."""
+        centre = np.array(self.cell.location_position(surface), dtype=float)
+        size = self.model.parts[self.model.components(obj)[0]].size
+        occupied = [self.cell.part_position(n) for n in self.cell.part_ids
+                    if self.parts.root(n) == n and self._holder_of(n) is None]
+        for k in range(12):
+            dx = SLOT_PITCH_M * ((k + 1) // 2) * (1 if k % 2 else -1)
+            spot = centre + np.array([dx, 0.0, 0.0])
+            if all(np.linalg.norm((p - spot)[:2]) > 0.5 * max(size[0], size[1]) + 0.06 for p in occupied):
+                return spot
+        return centre
+
+    def _holder_of(self, body: str) -> str | None:
+        root = self.parts.root(body)
+        if self.cell.held_part is not None and self.parts.root(self.cell.held_part) == root:
+            return "robot"
+        held = self.human.holding()
+        if any(self.parts.root(p) == root for p in held):
+            return self.human.name
+        return None
+
+    def _other_holder(self, body: str) -> str | None:
+        """For the human's part world: which other agent (the robot) holds a body."""
+        if self.cell.held_part is not None and self.parts.root(self.cell.held_part) == self.parts.root(body):
+            return self.robot_agents[0] if self.robot_agents else "robot"
+        return None
+
+    def _robot_steps(self, step: StepSpec) -> Generator[None, None, Any]:
+        cell = self.cell
+        if step.do == "pick":
+            assert step.part is not None
+            body = self._grasp_body(step.part)
+            if "grasp-fail" in self.deviations:
+                self.deviations.discard("grasp-fail")
+                pos = cell.part_position(body)
+                cell.set_part_position(body, pos + np.array([0.0, 0.25, 0.0]))
+                self.deviation_log.append((self.sim_time_s, "grasp-fail", f"{step.part} slid 0.25 m"))
+            return (yield from cell.pick_steps(body))
+        if step.do == "hold":
+            if cell.held_part is None:
+                return PickPlaceResult(False, step.part or "", "the gripper holds nothing", None)
+            return (yield from cell.hold_steps(0.1))
+        if step.do in ("place", "insert"):
+            held = cell.held_part
+            if held is None:
+                return PickPlaceResult(False, step.part or "", "the gripper holds nothing", None)
+            root = self.parts.root(held)
+            # Where the held body's bottom goes, from where the held object's root must go.
+            delta = cell.part_position(held) - cell.part_position(root)
+            if step.do == "place":
+                assert step.at is not None
+                goal = self._slot(step.at, step.part or "") + delta
+                return (yield from cell.place_steps(goal))
+            assert step.onto is not None
+            onto_body = self._body_of(step.onto, step.onto_place)
+            onto_root = self.parts.root(onto_body)
+            compound = self.model.compounds[self.model.combine[(str(step.part), step.onto)]]
+            goal = cell.part_position(onto_root) + np.asarray(compound.offset) + delta
+            held_by_other = step.onto_place is not None and step.onto_place.startswith(HELD)
+            carried = yield from cell.carry_to_steps(goal)
+            if not carried.ok:
+                return carried
+            if held_by_other:
+                # Onto a part another agent holds: join and keep holding (both hold it now).
+                self.parts.attach(root, onto_root)
+                return carried
+            released = yield from cell.release_steps()
+            self.parts.attach(root, onto_root)
+            return PickPlaceResult(True, carried.part, "", None, carried.reports + released.reports)
+        if step.do == "release":
+            return (yield from cell.release_steps())
+        if step.do == "move_to":
+            assert step.at is not None
+            loc = self.model.locations[step.at]
+            if loc.position is None:
+                from skills.cell.cell import HOME_Q
+                return (yield from cell.move_joints_steps(np.array(HOME_Q)))
+            return (yield from cell.move_through_steps([np.array(loc.position, dtype=float)]))
+        if step.do == "idle":
+            return (yield from cell.hold_steps(0.1))
+        return PickPlaceResult(False, step.part or "", f"the robot has no skill for {step.do}", None)
+
+    # -- human -----------------------------------------------------------------------------
+
+    def _hand(self, part_body: str | None = None, near: np.ndarray | None = None) -> str:
+        """The hand that holds ``part_body``; else the free hand nearest to ``near`` [m]."""
+        held = self.human.held
+        if part_body is not None:
+            for hand, p in held.items():
+                if self.parts.root(p) == self.parts.root(part_body):
+                    return hand
+        free = [h for h in ("right", "left") if h not in held]
+        if not free:
+            return "right"
+        if near is None:
+            return free[0]
+        layout = self.human.layout
+        return min(free, key=lambda h: float(np.linalg.norm(np.asarray(near) - layout.shoulder(h))))
+
+    def _start_human(self, job: Job) -> None:
+        step = job.step
+        h = _HumanJob(job, deadline_s=self.sim_time_s + HUMAN_STEP_TIMEOUT_S)
+        human = self.human
+        if "human-idle" in self.deviations:
+            self.deviations.discard("human-idle")
+            human.command(Wait(4.0))
+            self.deviation_log.append((self.sim_time_s, "human-idle", "the human waits 4 s"))
+        if step.do == "pick":
+            assert step.part is not None
+            body = self._body_of(step.part, step.source)
+            if "human-other-part" in self.deviations:
+                others = [n for n in self.cell.part_ids if n != body and self.parts.root(n) == n
+                          and self._holder_of(n) is None and self._human_may("pick", n)]
+                if others:
+                    self.deviations.discard("human-other-part")
+                    body = others[0]
+                    self.deviation_log.append((self.sim_time_s, "human-other-part",
+                                               f"the human takes {body} instead of {step.part}"))
+            h.command = Pick(body, self._hand(near=self.cell.part_position(body)))
+        elif step.do == "place":
+            assert step.at is not None and step.part is not None
+            body = self._body_of(step.part, f"held:{step.agent}")
+            surface = step.at
+            if "unknown-state" in self.deviations:
+                others = [s for s in self.model.surfaces if s != step.at]
+                if others:
+                    self.deviations.discard("unknown-state")
+                    surface = others[0]
+                    self.deviation_log.append((self.sim_time_s, "unknown-state",
+                                               f"the human puts {step.part} on {surface} instead of {step.at}"))
+            spot = self._slot(surface, step.part)
+            hand = self._hand(body)
+            h.command = Place((float(spot[0]), float(spot[1]), float(spot[2])), hand, surface)
+            h.commands.append(Retreat(hand))  # the empty hand withdraws from the shared fixture
+        elif step.do == "insert":
+            assert step.onto is not None and step.part is not None
+            onto = self.parts.root(self._body_of(step.onto, step.onto_place))
+            compound = self.model.compounds[self.model.combine[(step.part, step.onto)]]
+            body = self._body_of(step.part, f"held:{step.agent}")
+            hand = self._hand(body)
+            h.command = Insert(onto, tuple(float(v) for v in compound.offset), hand)
+            h.commands.append(Retreat(hand))
+        elif step.do == "receive":
+            assert step.part is not None
+            body = self._grasp_body(step.part) if step.giver in self.robot_agents else self._body_of(step.part, None)
+            bottom, _ = self.parts.pose(body)
+            pos = np.asarray(bottom) + np.array([0.0, 0.0, 0.5 * self.cell.part_types[body].size[2]])
+            hand = self._hand(near=pos)
+            h.command = Receive((float(pos[0]), float(pos[1]), float(pos[2])), hand, part=self.parts.root(body))
+            h.done_when = lambda: any(self.parts.root(p) == self.parts.root(body) for p in self.human.held.values())
+        elif step.do == "release":
+            hand = next(iter(self.human.held), "right")
+            h.command = Drop(hand)
+            h.commands.append(Retreat(hand))
+        elif step.do in ("hold", "idle", "move_to"):
+            h.command = None
+        else:
+            job.finish(FAILED, self.sim_time_s, f"the simulated human has no skill for {step.do}")
+            return
+        if h.command is None:
+            job.finish(SUCCEEDED, self.sim_time_s)
+            return
+        human.command(h.command, *h.commands)
+        self._humans.append(h)
+
+    def _human_may(self, atomic: str, body: str) -> bool:
+        t = self.cell.part_types[body].name
+        return self.model.affords(t, "human", atomic)
+
+    def _poll_humans(self) -> None:
+        results = {id(r.command): r for r in self.human.results}
+        for h in self._humans:
+            if h.job.done:
+                continue
+            result = results.get(id(h.command))
+            if result is not None and result.status != "succeeded":
+                h.job.finish(FAILED, self.sim_time_s, result.reason)
+            elif h.done_when is not None and h.done_when():
+                h.job.finish(SUCCEEDED, self.sim_time_s)
+            elif result is not None and h.done_when is None:
+                h.job.finish(SUCCEEDED, self.sim_time_s)
+            elif self.sim_time_s > h.deadline_s:
+                h.job.finish(FAILED, self.sim_time_s, f"the human did not finish within {HUMAN_STEP_TIMEOUT_S:.0f} s")
+        self._humans = [h for h in self._humans if not h.job.done]
+
+
+__all__ = ["DEVIATIONS", "SimWorld"]
