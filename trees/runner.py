@@ -686,6 +686,10 @@ class _TreeWatch:
             start = self.started.pop(id(node), now)
             ok = new == Status.SUCCESS
             message = "" if ok else ("halted" if new == Status.INVALID else failure_message(node))
+            if new == Status.INVALID and self.root.status == Status.SUCCESS:
+                # Its last step made the state final: the final check ends the run before the
+                # action's record is ticked.
+                ok, message = True, "the final state is reached"
             self.log.emit("action-finished", now, action=action.id, ok=ok, message=message,
                           duration_s=_t(now - start), source="tree")
             if ok and self.recovery is not None:
@@ -736,7 +740,9 @@ def run(
                 status, message = "failed", "the tree finished but the final state is not reached"
             break
         if tree.status == Status.FAILURE:
-            status, message = "failed", failure_message(tree)
+            # In a policy tree, the final check fails every tick: the reason is in the steps.
+            cause = tree.children[1] if isinstance(tree, PolicyTree) else tree
+            status, message = "failed", failure_message(cause)
             break
         if now - start >= time_limit_s:
             tree.stop(Status.INVALID)
