@@ -169,9 +169,12 @@ class PerceptionEvent:
 class ModelLike(Protocol):
     """What perception reads of a knowledge model (``knowledge.model.Model`` fits)."""
 
-    parts: Any
-    compounds: Any
-    locations: Any
+    @property
+    def parts(self) -> Any: ...
+    @property
+    def compounds(self) -> Any: ...
+    @property
+    def locations(self) -> Any: ...
 
 
 @dataclass

@@ -438,7 +438,8 @@ class SimWorld:
             compound = self.model.compounds[self.model.combine[(step.part, step.onto)]]
             body = self._body_of(step.part, f"held:{step.agent}")
             hand = self._hand(body)
-            h.command = Insert(onto, tuple(float(v) for v in compound.offset), hand)
+            ox, oy, oz = (float(v) for v in compound.offset)
+            h.command = Insert(onto, (ox, oy, oz), hand)
             h.commands.append(Retreat(hand))
         elif step.do == "receive":
             assert step.part is not None

@@ -65,9 +65,11 @@ class Job:
 
 class World(Protocol):
     model: Model
-    sim_time_s: float
     period_s: float
     last: dict[str, str]  #: each agent's previous action (for prerequisites)
+
+    @property
+    def sim_time_s(self) -> float: ...
 
     def perceive(self) -> Perceived: ...
 

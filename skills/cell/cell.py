@@ -78,10 +78,14 @@ class LocationLike(Protocol):
 class ModelLike(Protocol):
     """What the cell reads of a knowledge model (``knowledge.model.Model`` fits)."""
 
-    parts: Any  # Mapping[str, PartTypeLike]
-    locations: Any  # Mapping[str, LocationLike]
-    affordances: Any  # Mapping[str, Mapping[str, frozenset[str]]]
-    initial_objects: Any  # tuple[tuple[str, str], ...]
+    @property
+    def parts(self) -> Any: ...  # Mapping[str, PartTypeLike]
+    @property
+    def locations(self) -> Any: ...  # Mapping[str, LocationLike]
+    @property
+    def affordances(self) -> Any: ...  # Mapping[str, Mapping[str, frozenset[str]]]
+    @property
+    def initial_objects(self) -> Any: ...  # tuple[tuple[str, str], ...]
 
 
 # ----------------------------------------------------------------------------- hooks
