@@ -1,0 +1,234 @@
+"""``cobot plan learn|edit|transfer|show``: assembly plans from demonstrations, corrected and transferred.
+
+``learn`` learns a plan from a symbols file (``kind: symbols``) or from synthetic
+demonstrations; ``edit`` applies one typed edit (create, delete, adjust, dof, reassign,
+reorder) or replays an edit list, logging what it did (``--log`` appends to an edit list);
+``transfer`` maps a plan onto a similar product and reports what could not be transferred;
+``show`` prints a plan (``--json``) and, with ``--reference``, its errors against the study's
+reference.  Bad input exits 2 with ``FILE:LINE:COL: CODE: message``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from pathlib import Path
+from typing import Any
+
+from knowledge.demonstrations import read_symbols
+from knowledge.errors import Diagnostic, UsageError
+from knowledge.plans import (
+    LEARNERS,
+    OPS,
+    Adjust,
+    Create,
+    Delete,
+    Edit,
+    Part,
+    Reassign,
+    Reorder,
+    SetDof,
+    apply_edit,
+    learn_plan,
+    load_reference,
+    match_slots,
+    read_edits,
+    read_plan,
+    replay,
+    transfer,
+    write_edits,
+    write_plan,
+)
+from knowledge.plans.plan import normalised
+from trees.cli._common import print_json, table
+
+
+def register(subparsers: Any) -> None:
+    parser = subparsers.add_parser("plan", help="learn, correct, transfer and show assembly plans",
+                                   description=__doc__.split("\n\n")[0] if __doc__ else None)
+    sub = parser.add_subparsers(dest="plan_command", metavar="ACTION")
+    sub.required = True
+
+    learn = sub.add_parser("learn", help="learn a plan from symbols or synthetic demonstrations")
+    src = learn.add_mutually_exclusive_group(required=True)
+    src.add_argument("--symbols", metavar="FILE", help="a kind: symbols file")
+    src.add_argument("--synthetic", metavar="PRODUCT", choices=("chair", "bench"),
+                     help="generate, detect and cluster synthetic demonstrations of this product")
+    learn.add_argument("--product", help="product name (with --symbols; default: from the part names)")
+    learn.add_argument("--root", help="the part on the fixture (with --symbols; default /PRODUCT/seating)")
+    learn.add_argument("--demos", type=int, default=3, help="synthetic demonstrations (default 3)")
+    learn.add_argument("--seed", type=int, default=0, help="seed of the synthetic demonstrations (default 0)")
+    learn.add_argument("--learner", choices=LEARNERS, default="precedence", help="default: precedence")
+    learn.add_argument("--out", required=True, metavar="PLAN", help="plan file to write")
+    learn.add_argument("--symbols-out", metavar="FILE", help="also write the symbols (with --synthetic)")
+    learn.set_defaults(func=run_learn)
+
+    edit = sub.add_parser("edit", help="apply an edit or replay an edit list")
+    edit.add_argument("plan", metavar="PLAN")
+    edit.add_argument("--out", metavar="PLAN", help="where to write the result (default: in place)")
+    edit.add_argument("--log", metavar="EDITS", help="append the applied edit(s) to this edit list (kind: plan-edits)")
+    ops = edit.add_subparsers(dest="op", metavar="OP")
+    ops.required = True
+    for name in ("create", "adjust"):
+        o = ops.add_parser(name, help=f"{name} a constraint")
+        o.add_argument("child")
+        if name == "create":
+            o.add_argument("--parent", required=True)
+            o.add_argument("--index", type=int, help="step position (default: last)")
+        o.add_argument("--position", type=float, nargs=3, metavar=("X", "Y", "Z"), required=name == "create",
+                       help="[m] in the parent's frame")
+        o.add_argument("--quaternion", type=float, nargs=4, metavar=("W", "X", "Y", "Z"))
+    o = ops.add_parser("delete", help="delete a constraint")
+    o.add_argument("child")
+    o = ops.add_parser("dof", help="set a constraint's degrees of freedom")
+    o.add_argument("child")
+    o.add_argument("--translation", type=float, nargs=6, metavar="V", help="[-x +x -y +y -z +z] [m]")
+    o.add_argument("--rotation", type=float, nargs=6, metavar="V", help="[-x +x -y +y -z +z] [rad]")
+    o = ops.add_parser("reassign", help="give a constraint to another pair of parts")
+    o.add_argument("child")
+    o.add_argument("--to-child")
+    o.add_argument("--to-parent")
+    o = ops.add_parser("reorder", help="move a step")
+    o.add_argument("child")
+    o.add_argument("index", type=int, help="new position (0-based; negative from the end)")
+    o = ops.add_parser("replay", help="apply an edit list")
+    o.add_argument("edits", metavar="EDITS")
+    edit.set_defaults(func=run_edit)
+
+    tr = sub.add_parser("transfer", help="transfer a plan to a similar product")
+    tr.add_argument("plan", metavar="PLAN")
+    tr.add_argument("--to", required=True, metavar="PRODUCT", choices=("chair", "bench"))
+    tr.add_argument("--map", action="append", default=[], metavar="SRC=DST",
+                    help="a part correspondence (repeatable; DST empty drops SRC); default: same type and number")
+    tr.add_argument("--out", required=True, metavar="PLAN")
+    tr.add_argument("--json", action="store_true", help="print the report as JSON")
+    tr.set_defaults(func=run_transfer)
+
+    show = sub.add_parser("show", help="print a plan")
+    show.add_argument("plan", metavar="PLAN")
+    show.add_argument("--json", action="store_true")
+    show.add_argument("--reference", action="store_true", help="errors against the study's reference (needs the data)")
+    show.set_defaults(func=run_show)
+
+
+def _logging() -> None:
+    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s", stream=sys.stderr)
+
+
+def run_learn(args: argparse.Namespace) -> int:
+    _logging()
+    if args.synthetic:
+        from knowledge.plans.pipeline import learn_from_synthetic
+
+        learned = learn_from_synthetic(args.synthetic, args.demos, args.seed, args.learner)
+        plan = learned.plan
+        if args.symbols_out:
+            Path(args.symbols_out).write_text(json.dumps(learned.symbols_doc, indent=1) if args.symbols_out.endswith(".json")
+                                              else _yaml(learned.symbols_doc), encoding="utf-8")
+    else:
+        doc = read_symbols(args.symbols)
+        from knowledge.demonstrations.symbols import part_type
+        from knowledge.plans.learning import facts_of
+
+        names = sorted({f.parent for f in facts_of(doc)} | {f.child for f in facts_of(doc)})
+        product = args.product or (names[0].split("/")[1] if names and names[0].count("/") >= 2 else "product")
+        root = args.root or f"/{product}/seating"
+        parts = [Part(n, part_type(n)) for n in sorted(set(names) | {root})]
+        plan, _ = learn_plan(doc, product, root, parts, args.learner)
+    write_plan(args.out, plan)
+    print(f"wrote {args.out}: {len(plan.steps)} steps", file=sys.stderr)
+    return 0
+
+
+def _yaml(doc: dict[str, Any]) -> str:
+    import yaml
+    return yaml.safe_dump(doc, sort_keys=False)
+
+
+def _edit_of(args: argparse.Namespace) -> Edit:
+    q = normalised(args.quaternion) if getattr(args, "quaternion", None) else None
+    if args.op == "create":
+        return Create(args.child, args.parent, tuple(args.position), q or (1.0, 0.0, 0.0, 0.0), None, args.index)
+    if args.op == "adjust":
+        if args.position is None and q is None:
+            raise UsageError([Diagnostic("<command line>", 0, 0, "PLN201", "adjust needs --position and/or --quaternion")])
+        return Adjust(args.child, tuple(args.position) if args.position else None, q)
+    if args.op == "delete":
+        return Delete(args.child)
+    if args.op == "dof":
+        if args.translation is None and args.rotation is None:
+            raise UsageError([Diagnostic("<command line>", 0, 0, "PLN201", "dof needs --translation and/or --rotation")])
+        return SetDof(args.child, tuple(args.translation) if args.translation else None,
+                      tuple(args.rotation) if args.rotation else None)
+    if args.op == "reassign":
+        return Reassign(args.child, args.to_child, args.to_parent)
+    assert args.op == "reorder", OPS
+    return Reorder(args.child, args.index)
+
+
+def run_edit(args: argparse.Namespace) -> int:
+    _logging()
+    plan = read_plan(args.plan)
+    if args.op == "replay":
+        new = replay(plan, args.edits)
+        applied = new.edits[len(plan.edits):]
+    else:
+        edit = _edit_of(args)
+        new = apply_edit(plan, edit)
+        applied = new.edits[len(plan.edits):]
+    write_plan(args.out or args.plan, new)
+    if args.log:
+        from knowledge.plans import edit_from_dict
+
+        previous = read_edits(args.log)[1] if Path(args.log).exists() else []
+        write_edits(args.log, [e.edit for e in previous] + [edit_from_dict(e) for e in applied], plan.product)
+    return 0
+
+
+def run_transfer(args: argparse.Namespace) -> int:
+    from knowledge.plans.pipeline import product_parts
+
+    plan = read_plan(args.plan)
+    root, parts = product_parts(args.to)
+    mapping = {}
+    for item in args.map:
+        if "=" not in item:
+            raise UsageError([Diagnostic("<command line>", 0, 0, "PLN302", f"--map expects SRC=DST, got '{item}'")])
+        a, b = item.split("=", 1)
+        mapping[a] = b
+    new, report = transfer(plan, args.to, root, parts, mapping)
+    write_plan(args.out, new)
+    if args.json:
+        print_json(report.as_dict())
+    else:
+        print("\n".join(report.lines()))
+    return 0
+
+
+def run_show(args: argparse.Namespace) -> int:
+    plan = read_plan(args.plan)
+    if args.json:
+        print_json(plan.as_document())
+        return 0
+    errors: dict[str, tuple[str, str, str]] = {}
+    if args.reference:
+        for m in match_slots(plan, load_reference(plan.product)):
+            errors[m.child] = (m.slot.ref_id if m.slot else "-", f"{m.position_error_m * 1000:.1f}",
+                               f"{m.orientation_error_deg:.1f}" + (" WRONG" if m.wrong_association else ""))
+    rows = []
+    for i, c in enumerate(plan.ordered_constraints(), 1):
+        free = "".join("xyz"[a] for a in c.dof.free_rotation_axes())
+        row = [str(i), c.child, c.parent, c.symbol or "-", " ".join(f"{v:+.3f}" for v in c.position_m),
+               "rigid" if c.dof.rigid else f"turns about {free or '-'}"]
+        if args.reference:
+            row += list(errors.get(c.child, ("", "", "")))
+        rows.append(row)
+    header = ["#", "child", "parent", "symbol", "position [m]", "dof"] + (["slot", "err [mm]", "err [deg]"] if args.reference else [])
+    print(f"{plan.product}: {len(plan.steps)} steps, root {plan.root}")
+    print(table(rows, header))
+    unconstrained = [p.name for p in plan.parts if p.name != plan.root and plan.constraint(p.name) is None]
+    if unconstrained:
+        print("no constraint: " + ", ".join(unconstrained))
+    return 0
