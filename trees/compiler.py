@@ -403,7 +403,8 @@ class PolicyTree(py_trees.composites.Selector):
         self._pending.append((key, action_id))
         return how
 
-    def _apply_pending(self) -> None:
+    def apply_splices(self) -> None:
+        """Apply the scheduled splices now (the tree does it at the start of each tick)."""
         pending, self._pending = self._pending, []
         for key, action_id in pending:
             branch = self.branch(key, action_id)
@@ -416,7 +417,7 @@ class PolicyTree(py_trees.composites.Selector):
 
     def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
         if self._pending:
-            self._apply_pending()
+            self.apply_splices()
         yield from super().tick()
 
     def failed_branch(self) -> tuple[str, str, str] | None:

@@ -696,6 +696,16 @@ class _TreeWatch:
                 self.recovery.progress()
 
 
+def _why(tree: py_trees.behaviour.Behaviour) -> str:
+    """Why a tree failed: in a policy tree, teaching or perception (the final check and the
+    state tests fail on every tick by design); else the deepest failed behaviour."""
+    if isinstance(tree, PolicyTree):
+        for node in (tree.teach, tree.perceive):
+            if node.status == Status.FAILURE:
+                return f"{node.name}: {node.feedback_message}"
+    return failure_message(tree)
+
+
 def run(
     tree: py_trees.behaviour.Behaviour,
     world: World,
@@ -740,9 +750,7 @@ def run(
                 status, message = "failed", "the tree finished but the final state is not reached"
             break
         if tree.status == Status.FAILURE:
-            # In a policy tree, the final check fails every tick: the reason is in the steps.
-            cause = tree.children[1] if isinstance(tree, PolicyTree) else tree
-            status, message = "failed", failure_message(cause)
+            status, message = "failed", _why(tree)
             break
         if now - start >= time_limit_s:
             tree.stop(Status.INVALID)
