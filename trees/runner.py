@@ -491,7 +491,7 @@ class TeachingRecovery:
         self.count = 0
         self.consecutive = 0
         self.executor = LoggedExecutor(world, log)
-        self.tree_states: set[str] = set()  #: the states the tree has branches for
+        self.tree_actions: dict[str, str] = {}  #: the tree's branches: state key -> action id
         self.before_deviation: Callable[[], None] | None = None
         self._extra: Record = {}
 
@@ -568,7 +568,8 @@ class TeachingRecovery:
                     self.consecutive = 0
                     key, aid = event.before.key, event.action.id
                     self._extra = {"next": event.state.key, "q": session.profile.value(key, aid),
-                                   "branch": "replaced" if key in self.tree_states else "inserted",
+                                   "branch": ("unchanged" if self.tree_actions.get(key) == aid else
+                                              "replaced" if key in self.tree_actions else "inserted"),
                                    "rank": event.rank, "shown": event.shown}
                     return Resolution("taught", f"learned {aid}", taught=((key, aid),))
                 self.consecutive += 1
@@ -647,7 +648,7 @@ class _TreeWatch:
                     specs[id(spec)] = node.name
         self.observer.actions_of(specs)
         if self.recovery is not None and isinstance(self.root, PolicyTree):
-            self.recovery.tree_states = set(self.root.branches)
+            self.recovery.tree_actions = dict(self.root.actions)
         self.version = getattr(self.root, "version", 0)
 
     @staticmethod
