@@ -331,6 +331,7 @@ def apply_edit(plan: Plan, edit: Edit, where: LocatedEdit | None = None) -> Plan
                                           current.symbol))
             steps[steps.index(current.child)] = child
         elif isinstance(edit, Reorder):
+            constraints.append(current)
             steps.remove(edit.child)
             if not -len(steps) - 1 <= edit.index <= len(steps):
                 raise fail("PLN215", f"index {edit.index} is outside the steps (0..{len(steps)})")
