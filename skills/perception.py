@@ -247,8 +247,8 @@ class Perception:
                 for y in objs:
                     if y is x or (x.type, y.type) not in self._combine:
                         continue
-                    if x.holders and not y.holders:
-                        continue  # carried over a loose object: not inserted (yet)
+                    if x.holders and not y.holders and self._resting(bodies[y.root]):
+                        continue  # carried over an object lying on a surface: not inserted (yet)
                     comp = self._combine[(x.type, y.type)]
                     bx, by = bodies[x.root], bodies[y.root]
                     rel_p, rel_q = relative(by.position, by.orientation, bx.position, bx.orientation)
@@ -314,6 +314,12 @@ class Perception:
             "and neither held nor inserted"
         )
         return UNKNOWN_PLACE
+
+    def _resting(self, body: BodyObservation) -> bool:
+        """Whether a body's bottom is at the height of a surface (it lies there; a body that
+        hangs below a held one is carried with it)."""
+        heights = [float(q[2]) for q in self.surface_points.values()] or [0.0]
+        return min(abs(float(body.position[2]) - h) for h in heights) <= self.tol.rest_height
 
     def _surface_under(self, what: str, p: Vec, margin: float, reasons: list[str]) -> str | None:
         if self.surfaces:

@@ -105,11 +105,14 @@ class CollaborativeMonitor:
         self.clearance_m = clearance_m
         self.pfl_time_s = 0.0
         self.mode = "free"
+        #: Set while the robot's step brings a part into a person's hand (a mount onto a part
+        #: the human holds): contact is the purpose, so only the speed limit applies.
+        self.contact_planned = False
 
     def __call__(self, sim_time_s: float, state: Any) -> float:
         scale = self.ssm(sim_time_s, state)
         sep = self.ssm.separation
-        if scale > 0.0 or sep < self.clearance_m:
+        if scale > 0.0 or (sep < self.clearance_m and not self.contact_planned):
             self.mode = self.ssm.mode
             return scale
         self.mode = "pfl"
@@ -216,6 +219,10 @@ class SimWorld:
                 job.finish(FAILED, self.sim_time_s, "the robot is busy with another step")
                 return job
             self._robot = _RobotJob(job, self._robot_steps(step))
+            if self.monitor is not None:
+                self.monitor.contact_planned = bool(
+                    step.onto_place and step.onto_place.startswith(HELD)
+                    and any(a in self.human_agents for a in step.onto_place[len(HELD):].split("+")))
         else:
             self._start_human(job)
         return job
@@ -363,6 +370,7 @@ class SimWorld:
             if held_by_other:
                 # Onto a part another agent holds: join and keep holding (both hold it now).
                 self.parts.attach(root, onto_root)
+                self.human.share(onto_root)
                 return carried
             released = yield from cell.release_steps()
             self.parts.attach(root, onto_root)
@@ -439,8 +447,10 @@ class SimWorld:
             body = self._body_of(step.part, f"held:{step.agent}")
             hand = self._hand(body)
             ox, oy, oz = (float(v) for v in compound.offset)
-            h.command = Insert(onto, (ox, oy, oz), hand)
-            h.commands.append(Retreat(hand))
+            shared = bool(step.onto_place and step.onto_place.startswith(HELD))
+            h.command = Insert(onto, (ox, oy, oz), hand, hold_on=shared)
+            if not shared:
+                h.commands.append(Retreat(hand))
         elif step.do == "receive":
             assert step.part is not None
             body = self._grasp_body(step.part) if step.giver in self.robot_agents else self._body_of(step.part, None)

@@ -32,11 +32,13 @@ class Place:
 class Insert:
     """Carry the part held in ``hand`` onto part ``onto``, its bottom centre at ``offset``
     [m] in the frame of ``onto``'s compound root, align, let go.  The part ends aligned with
-    the root's orientation."""
+    the root's orientation.  With ``hold_on`` the hand keeps its grip after the join (onto a
+    part another agent holds: both hold the compound until a :class:`Drop`)."""
 
     onto: str
     offset: tuple[float, float, float]
     hand: str = "right"
+    hold_on: bool = False
 
 
 @dataclass(frozen=True)

@@ -403,6 +403,13 @@ class SimulatedHuman:
         """``{part: agent name}`` for every part this human holds (for perception)."""
         return {p: self.name for p in self.held.values()}
 
+    def share(self, part: str) -> None:
+        """Another agent now holds what a hand holds (a part was joined onto it): the hand
+        keeps its grip but stops carrying the part, until a :class:`Drop` lets go."""
+        for hs in self.hands.values():
+            if hs.held is not None and self.world.root(hs.held) == self.world.root(part):
+                hs.other_holds = True
+
     def hand_position(self, hand: str) -> Vec:
         """Current position [m] of ``hand`` (its grasp point)."""
         return self.hands[hand].position.copy()
@@ -650,6 +657,13 @@ class SimulatedHuman:
         goal = self._hand_goal_for_part(hand, target, target_q)
         yield self._move(hand, goal[0], goal[1], width=self.timing.fine_width, min_time=0.3)
         yield self._dwell(self.timing.release_median)
+        if cmd.hold_on:
+            # Joined onto a part another agent holds: keep the grip, stop carrying it.
+            self.world.set_pose(part, target, target_q)
+            self.world.attach(part, root)
+            self.hands[hand].other_holds = True
+            self.events.append(HumanEvent(self.time, "inserted", part, hand, root))
+            return
         self._let_go(hand)
         self.world.set_pose(part, target, target_q)
         self.world.attach(part, root)
