@@ -337,12 +337,12 @@ class SimWorld:
         if step.do == "pick":
             assert step.part is not None
             body = self._grasp_body(step.part)
+            believed = cell.part_position(body)  # where perception saw it when the step began
             if "grasp-fail" in self.deviations:
                 self.deviations.discard("grasp-fail")
-                pos = cell.part_position(body)
-                cell.set_part_position(body, pos + np.array([0.0, 0.25, 0.0]))
+                cell.set_part_position(body, believed + np.array([0.0, -0.25, 0.0]))
                 self.deviation_log.append((self.sim_time_s, "grasp-fail", f"{step.part} slid 0.25 m"))
-            return (yield from cell.pick_steps(body))
+            return (yield from cell.pick_steps(body, at=believed))
         if step.do == "hold":
             if cell.held_part is None:
                 return PickPlaceResult(False, step.part or "", "the gripper holds nothing", None)

@@ -352,6 +352,11 @@ class Cell:
         self._gap_cmd = gap_m
         self._send(qv, np.zeros(6))
 
+    @property
+    def commanded(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The joint position [rad] and velocity [rad/s] commanded in the last period."""
+        return self._q_cmd.copy(), self._dq_cmd.copy()
+
     def joint_state(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Measured arm joint positions [rad] and velocities [rad/s]."""
         states = self.p.getJointStates(self.robot_id, self.arm_joints)

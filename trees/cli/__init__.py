@@ -22,7 +22,11 @@ COMMANDS: tuple[str, ...] = (
     "propose",
     "states",
     "teach",
+    "compile",
+    "run",
+    "demo",
     "constraints",
+    "plan",
 )
 
 

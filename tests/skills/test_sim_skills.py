@@ -1,0 +1,110 @@
+"""Skills in the simulated cell (headless): the UR10 and the simulated human carry out whole
+actions, guards catch what goes wrong, halting stops the robot smoothly."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import py_trees
+import pytest
+from py_trees.common import Status
+
+from knowledge.model import load_model
+from knowledge.proposals import engine_for
+from knowledge.recipe import load_recipe
+from skills.behaviours import StepSkill, skill_tree
+from skills.execution import WorldExecutor
+from skills.simworld import SimWorld
+from skills.world import STOPPED
+
+ROOT = Path(__file__).resolve().parents[2]
+MODEL = load_model("heater")
+ENGINE = engine_for(MODEL)
+
+
+def run_actions(world: SimWorld, ids: list[str]) -> list[str]:
+    executor = WorldExecutor(world, timeout_s=200.0)
+    state = world.state()
+    done = []
+    for aid in ids:
+        outcome = executor.execute(state, ENGINE.action(state, aid))
+        assert outcome.ok, f"{aid}: {outcome.message}"
+        assert outcome.state == ENGINE.apply(state, ENGINE.action(state, aid)), aid
+        state = outcome.state
+        done.append(aid)
+    return done
+
+
+def test_the_heater_recipe_reaches_the_final_state() -> None:
+    recipe = load_recipe(ROOT / "recipes" / "heater.yaml")
+    with SimWorld(recipe.model, seed=0) as world:
+        run_actions(world, [a.id for a in recipe.actions])
+        assert world.state().is_final(MODEL)
+        # every trajectory verified and reported, with the human's separation
+        assert world.reports and all(r.peak_velocity_ratio <= 1.0 and r.peak_acceleration_ratio <= 1.0
+                                     for r in world.reports)
+        assert all(r.min_separation is not None for r in world.reports)
+
+
+def test_mount_and_pick_and_mount_with_joint_holds() -> None:
+    with SimWorld(MODEL, seed=1) as world:
+        run_actions(world, ["human:pick_and_hold:base", "robot:pick_and_hold:heater",
+                            "robot+human:mount:heater:base", "robot+human:pick_and_mount:ring:heater+base",
+                            "robot:place_held:heater+base+ring:fixture", "human:pick_and_insert:tray:heater+base+ring"])
+        assert world.state().is_final(MODEL)
+
+
+def test_a_failed_grasp_is_detected_and_reported() -> None:
+    with SimWorld(MODEL, seed=0, deviations=["grasp-fail"]) as world:
+        state = world.state()
+        outcome = WorldExecutor(world, timeout_s=100).execute(state, ENGINE.action(state, "robot:pick_and_hold:ring"))
+        assert not outcome.ok
+        assert outcome.message.startswith("robot pick ring: failed: grasp failed: finger(s) not touching the part")
+        assert ("ring", "table") in outcome.state.objects and outcome.state.holding("robot") is None
+
+
+def test_halting_a_robot_skill_stops_the_arm_smoothly() -> None:
+    with SimWorld(MODEL, seed=0, safety=False) as world:
+        state = world.state()
+        tree = skill_tree(MODEL, state, ENGINE.action(state, "robot:pick_and_place:tray:fixture"))
+        for node in tree.iterate():
+            node.setup(world=world)
+        while world.cell.robot_state().tool_speed < 0.3:
+            tree.tick_once()
+            world.step()
+        step = next(n for n in tree.iterate() if isinstance(n, StepSkill) and n.job is not None)
+        tree.stop(Status.INVALID)
+        limits = np.array(world.cell.limits.acceleration)
+        _, dq_prev = world.cell.commanded
+        worst = 0.0
+        for _ in range(200):
+            world.step()
+            _, dq = world.cell.commanded
+            worst = max(worst, float((np.abs(dq - dq_prev) / world.period_s / limits).max()))
+            dq_prev = dq
+            if step.job.done:
+                break
+        assert step.job.status == STOPPED
+        assert tree.status != Status.SUCCESS
+        assert float(np.abs(world.cell.joint_state()[1]).max()) < 1e-3
+        # the commanded stop stays within the acceleration limits
+        assert worst <= 1.0, worst
+
+
+@pytest.mark.parametrize("kind", ["human-other-part"])
+def test_a_human_deviation_fails_a_guard(kind: str) -> None:
+    with SimWorld(MODEL, seed=0, deviations=[kind]) as world:
+        state = world.state()
+        tree = skill_tree(MODEL, state, ENGINE.action(state, "human:pick_and_hold:ring"))
+        for node in tree.iterate():
+            node.setup(world=world)
+        for _ in range(20000):
+            tree.tick_once()
+            if tree.status != Status.RUNNING:
+                break
+            world.step()
+        assert tree.status == Status.FAILURE
+        failed = [n for n in tree.iterate() if n.status == Status.FAILURE and n is not tree][0]
+        assert failed.feedback_message.startswith(("hold: ring on table", "post: ring held by human"))
+        assert py_trees.display.unicode_tree(tree)
