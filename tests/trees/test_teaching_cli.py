@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import io
 import sys
-import types
 from pathlib import Path
 
 import pytest
@@ -20,7 +19,6 @@ from knowledge.model import load_model
 from knowledge.policy import load_policy, policy_path
 from knowledge.proposals import engine_for
 from knowledge.state import ProcessState
-from trees import cli
 from trees.cli import teach as teach_cli
 from trees.teaching import SymbolicExecutor
 
@@ -159,28 +157,18 @@ def test_bad_inputs(monkeypatch, capsys, tmp_path: Path) -> None:
         run_teach(monkeypatch, capsys, "heater", "--user", "x", "--script", "a", "--target", "b")
 
 
-def test_default_executor(monkeypatch, capsys) -> None:
+def test_default_executor() -> None:
+    from skills.execution import SimExecutor
+
     model = load_model("heater")
     ns = argparse.Namespace(no_sim=False, seed=3, gui=False)
-    without = types.ModuleType("skills.execution")
-    monkeypatch.setitem(sys.modules, "skills.execution", without)
-    assert isinstance(teach_cli.make_executor(model, ns), SymbolicExecutor)
-    assert "note: the simulated cell is not available" in capsys.readouterr().err
-
-    class SimExecutor:
-        def __init__(self, model, seed, gui=False):
-            self.args = (model.name, seed, gui)
-
-    with_sim = types.ModuleType("skills.execution")
-    with_sim.SimExecutor = SimExecutor  # type: ignore[attr-defined]
-    monkeypatch.setitem(sys.modules, "skills.execution", with_sim)
     made = teach_cli.make_executor(model, ns)
-    assert isinstance(made, SimExecutor) and made.args == ("heater", 3, False)
+    assert isinstance(made, SimExecutor)
+    made.close()
     ns.no_sim = True
     assert isinstance(teach_cli.make_executor(model, ns), SymbolicExecutor)
 
 
-@pytest.mark.skipif("teach" not in cli.COMMANDS, reason="`teach` is not yet listed in trees.cli.COMMANDS")
 def test_the_installed_command(cobot, tmp_path: Path) -> None:
     out = cobot("teach", "heater", "--user", "anna", "--policies", str(tmp_path), "--no-sim",
                 stdin="4\n10\nu\nq\n")

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable
-from typing import Any, TextIO
+from typing import TextIO
 
 from knowledge.errors import Diagnostic, UsageError
 from knowledge.learning import Change
@@ -104,23 +104,13 @@ def run(args: argparse.Namespace) -> int:
 
 
 def make_executor(model: Model, args: argparse.Namespace) -> Executor:
-    """``skills.execution.SimExecutor`` unless ``--no-sim`` or the simulator is not installed
-    (then the actions are carried out symbolically, with a note)."""
+    """The simulated cell (:class:`skills.execution.SimExecutor`), or with ``--no-sim`` the
+    symbolic executor that applies each action's effect at once."""
     if args.no_sim:
         return SymbolicExecutor(model)
-    execution: Any = None
-    why = "skills.execution has no SimExecutor"
-    try:
-        from skills import execution
-    except ImportError as error:
-        why = str(error)
-    sim = getattr(execution, "SimExecutor", None)
-    if sim is None:
-        print(f"note: the simulated cell is not available ({why}); carrying out actions "
-              "symbolically (as with --no-sim)", file=sys.stderr)
-        return SymbolicExecutor(model)
-    executor: Executor = sim(model, seed=args.seed, gui=args.gui)
-    return executor
+    from skills.execution import SimExecutor
+
+    return SimExecutor(model, seed=args.seed, gui=args.gui)
 
 
 # ---------------------------------------------------------------------------------------------
