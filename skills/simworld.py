@@ -15,7 +15,8 @@ Deviations for tests and the demo (``deviations=``, each happens once):
 
 - ``grasp-fail``: the part the robot is about to grasp first slides 0.25 m away;
 - ``human-other-part``: the human's first pick takes another free part than asked;
-- ``unknown-state``: the human's first placement goes to another surface than asked;
+- ``unknown-state``: after its first placement the human also moves another part to
+  another surface, unasked (a state the policy does not know);
 - ``human-idle``: the human waits 4 s before its first command.
 """
 
@@ -28,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from knowledge.model import Model
-from knowledge.proposals import Action
+from knowledge.proposals import Action, engine_for
 from knowledge.state import HELD, ProcessState
 from skills.cell import CONTROL_PERIOD_S, Cell, ExecutionReport, PickPlaceResult
 from skills.human import (
@@ -51,6 +52,11 @@ from skills.world import FAILED, STOPPED, SUCCEEDED, Job, Perceived
 DEVIATIONS = ("grasp-fail", "human-other-part", "unknown-state", "human-idle")
 #: Spacing [m] of the slots in which parts are put down on a surface.
 SLOT_PITCH_M = 0.12
+#: Margin [m] kept from the human's arm reach when choosing where the human puts a part.
+HUMAN_REACH_MARGIN_M = 0.08
+#: Horizontal distance [m] from the robot base within which the robot puts parts down (the
+#: UR10 reaches 1.3 m; the tool pointing down takes some of it).
+ROBOT_REACH_M = 1.05
 #: How long a human step may take before it counts as failed [s].
 HUMAN_STEP_TIMEOUT_S = 60.0
 #: Where the simulated human stands: across the table from the robot, hands resting close to
@@ -70,7 +76,8 @@ class _RobotJob:
 @dataclass
 class _HumanJob:
     job: Job
-    command: Any = None
+    command: Any = None  #: the first command of the step
+    track: Any = None  #: the command whose end ends the step (default: ``command``)
     done_when: Any = None  #: predicate: the step's effect is there (e.g. a receive's grasp)
     deadline_s: float = 0.0
     commands: list[Any] = field(default_factory=list)
@@ -174,6 +181,8 @@ class SimWorld:
         self._robot: _RobotJob | None = None
         self._humans: list[_HumanJob] = []
         self._seen: tuple[float, Perceived] | None = None
+        #: The last state in which every change was accounted for by a recorded action.
+        self._settled = ProcessState.initial(model)
         self.human_agents = [a.name for a in model.agents.values() if a.type == "human"]
         self.robot_agents = [a.name for a in model.agents.values() if a.type == "robot"]
         if len(self.robot_agents) > 1 or len(self.human_agents) > 1:
@@ -206,11 +215,26 @@ class SimWorld:
         return seen
 
     def state(self) -> ProcessState:
-        return self.perceive().state(self.last)
+        """The perceived state.  When the objects changed in a way no recorded action
+        explains (a person did something else than asked), the engine recognises the action
+        that explains it, and its agent's previous action is brought in line."""
+        seen = self.perceive()
+        if seen.known and not self._robot and not self._humans and seen.objects != self._settled.objects:
+            engine = engine_for(self.model)
+            for action in engine.propose(self._settled).actions:
+                after = engine.apply(self._settled, action)
+                if after.objects == seen.objects:
+                    self.deviation_log.append((self.sim_time_s, "recognised", f"the world shows {action.id}"))
+                    self.record(action)
+                    break
+        return seen.state(self.last)
 
     def record(self, action: Action) -> None:
         for agent in action.agents:
             self.last[agent] = action.name
+        seen = self.perceive()
+        if seen.known:
+            self._settled = seen.state(self.last)
 
     def start(self, step: StepSpec) -> Job:
         job = Job(step, started_s=self.sim_time_s)
@@ -304,17 +328,31 @@ class SimWorld:
             raise KeyError(f"the robot can grasp no part of {obj}")
         return graspable[-1]
 
-    def _slot(self, surface: str, obj: str) -> np.ndarray:
-        """A free spot on a surface for the bottom centre of ``obj`` [m]."""
+    def _slot(self, surface: str, obj: str, reserved: Iterable[np.ndarray] = (),
+              agent_type: str = "robot") -> np.ndarray:
+        """A free spot on a surface for the bottom centre of ``obj`` [m]: away from the parts
+        lying there and from ``reserved`` spots (where a part is about to go), within reach of
+        the agent that puts it down (the nearest to the surface's point that qualifies)."""
         centre = np.array(self.cell.location_position(surface), dtype=float)
         size = self.model.parts[self.model.components(obj)[0]].size
         occupied = [self.cell.part_position(n) for n in self.cell.part_ids
                     if self.parts.root(n) == n and self._holder_of(n) is None]
-        for k in range(12):
+        occupied.extend(np.asarray(r, dtype=float) for r in reserved)
+        clear = 0.5 * max(size[0], size[1]) + 0.06
+        for k in range(15):
             dx = SLOT_PITCH_M * ((k + 1) // 2) * (1 if k % 2 else -1)
             spot = centre + np.array([dx, 0.0, 0.0])
-            if all(np.linalg.norm((p - spot)[:2]) > 0.5 * max(size[0], size[1]) + 0.06 for p in occupied):
-                return spot
+            if not all(np.linalg.norm((p - spot)[:2]) > clear for p in occupied):
+                continue
+            if agent_type == "human":
+                layout = self.human.layout
+                top = spot + np.array([0.0, 0.0, size[2]])
+                if min(float(np.linalg.norm(top - layout.shoulder(h))) for h in ("right", "left")) \
+                        > layout.reach - HUMAN_REACH_MARGIN_M:
+                    continue
+            elif float(np.linalg.norm(spot[:2])) > ROBOT_REACH_M:
+                continue
+            return spot
         return centre
 
     def _holder_of(self, body: str) -> str | None:
@@ -429,17 +467,16 @@ class SimWorld:
             assert step.at is not None and step.part is not None
             body = self._body_of(step.part, f"held:{step.agent}")
             surface = step.at
-            if "unknown-state" in self.deviations:
-                others = [s for s in self.model.surfaces if s != step.at]
-                if others:
-                    self.deviations.discard("unknown-state")
-                    surface = others[0]
-                    self.deviation_log.append((self.sim_time_s, "unknown-state",
-                                               f"the human puts {step.part} on {surface} instead of {step.at}"))
-            spot = self._slot(surface, step.part)
+            spot = self._slot(surface, step.part, agent_type="human")
             hand = self._hand(body)
             h.command = Place((float(spot[0]), float(spot[1]), float(spot[2])), hand, surface)
             h.commands.append(Retreat(hand))  # the empty hand withdraws from the shared fixture
+            if "unknown-state" in self.deviations:
+                extra = self._unasked_move(body, spot)
+                if extra:
+                    self.deviations.discard("unknown-state")
+                    h.commands.extend(extra)
+                    h.track = extra[-2]  # the step ends once the unasked move is done
         elif step.do == "insert":
             assert step.onto is not None and step.part is not None
             onto = self.parts.root(self._body_of(step.onto, step.onto_place))
@@ -474,6 +511,28 @@ class SimWorld:
         human.command(h.command, *h.commands)
         self._humans.append(h)
 
+    def _unasked_move(self, busy: str, reserved: np.ndarray) -> list[Any]:
+        """Commands for a move nobody asked for: another free part the human may handle, to
+        another surface (the ``unknown-state`` deviation)."""
+        for name in sorted(self.cell.part_ids):
+            if name == busy or self.parts.root(name) != name or self._holder_of(name) is not None:
+                continue
+            if not (self._human_may("pick", name) and self._human_may("place", name)):
+                continue
+            here = self.perceive()
+            kind = self.cell.part_types[name].name
+            where = next((p for t, p in here.objects if t == kind), None)
+            others = [s for s in self.model.surfaces if s != where]
+            if not others:
+                continue
+            spot = self._slot(others[0], kind, reserved=[reserved], agent_type="human")
+            hand = self._hand(near=self.cell.part_position(name))
+            self.deviation_log.append((self.sim_time_s, "unknown-state",
+                                       f"the human also moves {kind} to {others[0]}, unasked"))
+            return [Pick(name, hand), Place((float(spot[0]), float(spot[1]), float(spot[2])), hand, others[0]),
+                    Retreat(hand)]
+        return []
+
     def _human_may(self, atomic: str, body: str) -> bool:
         t = self.cell.part_types[body].name
         return self.model.affords(t, "human", atomic)
@@ -483,7 +542,7 @@ class SimWorld:
         for h in self._humans:
             if h.job.done:
                 continue
-            result = results.get(id(h.command))
+            result = results.get(id(h.track if h.track is not None else h.command))
             if result is not None and result.status != "succeeded":
                 h.job.finish(FAILED, self.sim_time_s, result.reason)
             elif h.done_when is not None and h.done_when():

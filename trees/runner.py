@@ -68,6 +68,9 @@ TIME_LIMIT_S = 1800.0
 #: Consecutive deviations (and failed taught executions) without a finished action before the
 #: run gives up.
 MAX_FAILURES = 5
+#: Deviations in one and the same state before the run gives up: teaching that keeps coming
+#: back to a state is a loop, not progress.
+MAX_REVISITS = 3
 #: Commands a teacher may give in one deviation without a successful pick (undo, why, ...).
 MAX_COMMANDS = 50
 #: Deviation kinds that ``--deviate`` accepts (carried out by the world).
@@ -490,6 +493,7 @@ class TeachingRecovery:
         self.max_failures = max_failures
         self.count = 0
         self.consecutive = 0
+        self.visits: dict[str, int] = {}  #: deviations per state key
         self.executor = LoggedExecutor(world, log)
         self.tree_actions: dict[str, str] = {}  #: the tree's branches: state key -> action id
         self.before_deviation: Callable[[], None] | None = None
@@ -523,6 +527,11 @@ class TeachingRecovery:
 
     def _resolve(self, deviation: Deviation) -> Resolution:
         self._extra = {}
+        key = deviation.state.key
+        self.visits[key] = self.visits.get(key, 0) + 1
+        if self.visits[key] > MAX_REVISITS:
+            return self._fail(f"giving up: the run deviated {self.visits[key]} times in the same state "
+                              f"({key}): a loop, not progress")
         if self.consecutive > self.max_failures:
             return self._fail(f"giving up: {self.consecutive} consecutive deviations without a "
                               f"finished action (at most {self.max_failures})")
