@@ -57,7 +57,7 @@ from knowledge.errors import InputError
 from knowledge.plans import Constraint, Plan, Reference, load_reference, read_plan
 from knowledge.plans.reference import PartGeometry, axis_error_deg, pose, position_error_m
 from skills.cell import GRIPPER, Cell, ExecutionReport, RobotState
-from skills.motion import HOME_Q, MotionError, Trajectory, plan_path, plan_point_to_point
+from skills.motion import HOME_Q, IKError, MotionError, Trajectory, plan_path, plan_point_to_point
 
 F64 = NDArray[np.float64]
 
@@ -67,30 +67,59 @@ DENSITY_KG_M3 = 500.0
 APPROACH_M = 0.06
 #: Steps over a free rotation range [rad].
 DOF_STEP_RAD = math.pi / 4
-#: Where the fixture post stands (cell frame) [m]; its top at FIXTURE_HEIGHT_M.
-FIXTURE_XY = (0.60, 0.0)
-FIXTURE_HEIGHT_M = 0.42
+#: Where the fixture post stands (cell frame) [m] and its section [m].
+FIXTURE_XY = (0.60, -0.15)
 FIXTURE_SECTION_M = 0.10
-#: Where the legs and the back wait on the table [m].
-PARTS_ROW_Y = -0.50
+#: Lowest height of the seating's joined face (turned up) above the table [m] ...
+ROOT_MIN_HEIGHT_M = 0.30
+#: ... raised so that a child hanging below the seating clears the table by this at its approach [m].
+HANG_CLEARANCE_M = 0.05
+#: Where the legs wait on the table (a row on the side away from hanging children) [m].
+PARTS_ROW_Y = 0.50
 PARTS_ROW_X0 = 0.30
-PARTS_ROW_STEP = 0.20
-BACK_RACK_XY = (0.60, 0.55)
-#: A leg is held this far from its free end [m]; the back this far below its top edge [m].
-LEG_GRASP_FROM_END_M = 0.05
-TOP_GRASP_DEPTH_M = 0.03
-#: Clearance of the wrist from the parent's outline, in the parent's plane [m].
-OUTLINE_CLEARANCE_M = 0.02
+PARTS_ROW_STEP = 0.18
+#: Distance of the back's rack from the fixture, on the back's side [m].
+RACK_OFFSET_M = 0.50
+#: A leg is held from above this far below its free end [m] (the palm stays 15 mm above it).
+TOP_GRASP_DEPTH_M = 0.045
+#: The back is held at its side edge, this far from its seat end [m], the TCP this far inside the edge [m].
+SIDE_GRASP_FROM_END_M = 0.10
+SIDE_GRASP_DEPTH_M = 0.045
+#: Horizontal clearance of a carried part from its parent's outline before it moves in [m].
+CLEARANCE_M = 0.03
 #: Sim time to settle after each release and at the end [s].
 RELEASE_SETTLE_S = 0.3
 SETTLE_S = 1.0
 #: Consecutive IK solutions along a path may differ by at most this per joint [rad].
 MAX_JOINT_STEP_RAD = 0.6
-#: Points of the interpolated transfer and of straight moves.
-TRANSFER_POINTS = 8
+#: Straight moves: IK points at most this far apart [m] (at least LINE_POINTS).
+LINE_STEP_M = 0.05
 LINE_POINTS = 5
+#: A point near the robot that transfers may pass through (cell frame) [m].
+NEAR_XY = (0.30, 0.0)
+#: ... or one beside the fixture, on the side of the parts' row, this far from its centre [m].
+BESIDE_M = 0.40
 #: Height of the TCP for moves between the fixture and the table [m].
 SAFE_HEIGHT_M = 0.55
+#: Margins of the planning scene's obstacle boxes and of the carried part's box [m].
+SCENE_MARGIN_M = 0.01
+HELD_MARGIN_M = 0.005
+
+
+@dataclass(frozen=True)
+class Move:
+    """One planned motion: ``kind`` "line" (toppra through IK points) or "joint" (ruckig),
+    its joint waypoints and the verified trajectory."""
+
+    kind: str
+    waypoints: F64
+    traj: Trajectory
+
+
+def _corners(g: PartGeometry) -> list[F64]:
+    lo, hi = g.bbox_min_m, g.bbox_max_m
+    return [np.array([(lo, hi)[i][0], (lo, hi)[j][1], (lo, hi)[k][2]], float)
+            for i in (0, 1) for j in (0, 1) for k in (0, 1)]
 
 
 class PlacementError(Exception):
@@ -140,9 +169,6 @@ def stl_volume_m3(path: Path) -> float:
     return float(abs(np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2])).sum()) / 6.0)
 
 
-#: The seating's frame in the cell: its y (the seat's normal) up, its z (towards the back)
-#: along the cell's x, away from the robot.
-R_WORLD_ROOT = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
 
 # ----------------------------------------------------------------------------- records
@@ -206,24 +232,31 @@ class ContactMonitor:
 
 class PlanningScene:
     """A second, headless pybullet client with the robot and boxes for the obstacles, to check
-    planned trajectories for collisions before they run (the live cell is never teleported)."""
+    planned trajectories for collisions before they run (the live cell is never teleported).
+    A carried part is a box that follows the TCP."""
 
-    def __init__(self, folder: Path):
+    def __init__(self, folder: Path, kin: Any):
         from pybullet_utils.bullet_client import BulletClient
 
         from skills.cell.gripper import write_robot_urdf
         from skills.motion import JOINT_NAMES
 
+        self.kin = kin
         self.p = BulletClient(connection_mode=pybullet.DIRECT)
         urdf = write_robot_urdf(folder, visual=False)
         self.robot = int(self.p.loadURDF(str(urdf), basePosition=[0, 0, 0], useFixedBase=True))
         index = {self.p.getJointInfo(self.robot, j)[1].decode(): j for j in range(self.p.getNumJoints(self.robot))}
         self.joints = [index[n] for n in JOINT_NAMES]
         self.obstacles: dict[str, int] = {}
+        self.held: tuple[int, F64, str] | None = None  # (body, T_tcp_part, parent)
+
+    def _box(self, lo: F64, hi: F64, margin: float) -> int:
+        half = ((hi - lo) / 2.0 + margin).tolist()
+        return int(self.p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half,
+                                               collisionFramePosition=((hi + lo) / 2.0).tolist()))
 
     def add_box(self, name: str, T_world_box: F64, lo: F64, hi: F64, margin: float = 0.0) -> None:
-        half = ((hi - lo) / 2.0 + margin).tolist()
-        col = self.p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half, collisionFramePosition=((hi + lo) / 2.0).tolist())
+        col = self._box(lo, hi, margin)
         self.obstacles[name] = int(self.p.createMultiBody(0.0, col, -1, basePosition=T_world_box[:3, 3].tolist(),
                                                           baseOrientation=_quat_xyzw(T_world_box[:3, :3])))
 
@@ -231,8 +264,19 @@ class PlanningScene:
         if name in self.obstacles:
             self.p.removeBody(self.obstacles.pop(name))
 
-    def first_collision(self, qs: F64, every: int = 10) -> str:
-        """The obstacle that a configuration of ``qs`` (N, 6) touches, "" when none."""
+    def hold(self, lo: F64, hi: F64, T_tcp_part: F64, parent: str) -> None:
+        """The robot carries a part of body-frame box ``lo``..``hi`` at ``T_tcp_part``."""
+        self.drop()
+        self.held = (int(self.p.createMultiBody(0.0, self._box(lo, hi, HELD_MARGIN_M), -1)), T_tcp_part, parent)
+
+    def drop(self) -> None:
+        if self.held is not None:
+            self.p.removeBody(self.held[0])
+            self.held = None
+
+    def first_collision(self, qs: F64, every: int = 10, touch_parent: bool = False) -> str:
+        """The obstacle that a configuration of ``qs`` (N, 6), or the carried part, touches
+        ("" when none); ``touch_parent``: the carried part may touch its parent (the joining)."""
         names = {v: k for k, v in self.obstacles.items()}
         for q in list(qs[::every]) + [qs[-1]]:
             for j, x in zip(self.joints, q, strict=True):
@@ -241,6 +285,15 @@ class PlanningScene:
             for c in self.p.getContactPoints(bodyA=self.robot):
                 if int(c[3]) >= 1 and int(c[2]) in names:
                     return f"{names[int(c[2])]} (robot link {int(c[3])})"
+            if self.held is not None:
+                body, T_tcp_part, parent = self.held
+                T = np.asarray(self.kin.fk(q)) @ T_tcp_part
+                self.p.resetBasePositionAndOrientation(body, T[:3, 3].tolist(), _quat_xyzw(T[:3, :3]))
+                for name, other in self.obstacles.items():
+                    if touch_parent and name == parent:
+                        continue
+                    if self.p.getClosestPoints(body, other, 0.0):
+                        return f"{name} (the carried part)"
         return ""
 
     def close(self) -> None:
@@ -274,7 +327,7 @@ class Assembly:
         self._held: tuple[str, int] | None = None
         import tempfile
         self._tmp = tempfile.TemporaryDirectory(prefix="cobot_placement_")
-        self.scene = PlanningScene(Path(self._tmp.name))
+        self.scene = PlanningScene(Path(self._tmp.name), self.cell.kin)
         self._build()
         names = {v: k for k, v in self.ids.items()} | {self.cell.table_id: "table", self.fixture_id: "fixture"}
         names.update({b: n for n, b in self.racks.items()})
@@ -327,31 +380,50 @@ class Assembly:
         root = self.plan.root
         g = self._geometry(root)
         fx, fy = FIXTURE_XY
-        h = FIXTURE_HEIGHT_M
+        self.R_world_root = self._choose_root_orientation()
+        R = self.R_world_root
+        # the seating upside down: its joined face (y = 0) up, its other face on the post
+        hang = 0.0
+        for c in self.plan.constraints:
+            if c.parent == root and self._hangs(c):
+                T_rc = pose(c.position_m, c.quaternion_wxyz)
+                gc = self._geometry(c.child)
+                z = [(R @ (T_rc[:3, :3] @ corner + T_rc[:3, 3]))[2] for corner in _corners(gc)]
+                hang = max(hang, -min(z))
+        z_root = max(ROOT_MIN_HEIGHT_M, hang + APPROACH_M + HANG_CLEARANCE_M)
+        z_bottom = min((R @ corner)[2] for corner in _corners(g))
+        h = z_root + z_bottom
         self.fixture_id = self.cell.add_box("fixture", (FIXTURE_SECTION_M, FIXTURE_SECTION_M, h), 0.0, (fx, fy, h / 2.0),
                                             (0.3, 0.3, 0.35, 1.0))
-        # the seating's lowest face (its y min) on the post
-        self.T_world_root = _T(R_WORLD_ROOT, (fx, fy, h - g.bbox_min_m[1]))
+        self.T_world_root = _T(R, (fx, fy, z_root))
         self._body(root, self.T_world_root, static=True)
+        # the legs stand on their joined end in a row on the side away from hanging children,
+        # a hanging child waits in a rack on its own side, already turned as it will be joined
+        hanging = [c for c in self.plan.constraints if c.parent == root and self._hangs(c)]
+        side = -1.0 if any((R @ pose(c.position_m, c.quaternion_wxyz)[:3, 3])[1] > 0 for c in hanging) else 1.0
+        self.row_side = side
         self.racks: dict[str, int] = {}
         x = PARTS_ROW_X0
+        by_child = {c.child: c for c in self.plan.constraints}
         for step in self.plan.steps:
             geo = self._geometry(step)
             lo, hi = np.array(geo.bbox_min_m), np.array(geo.bbox_max_m)
             noise = self.rng.uniform(-0.005, 0.005, 2)
-            if geo.type == "back" or (hi - lo)[0] > GRIPPER.max_gap:
-                # upright in a rack: its y up, its thin z across the cell's x (the fingers' axis)
-                R = R_WORLD_ROOT
-                T = _T(R, (BACK_RACK_XY[0] + noise[0], BACK_RACK_XY[1] + noise[1], 0.002 - lo[1]))
-                thick = hi[2] - lo[2]
-                for side in (-1, 1):
-                    cx = T[0, 3] + side * (thick / 2.0 + 0.001 + 0.01)
-                    self.racks[f"rack{len(self.racks)}"] = self.cell.add_box(
-                        f"rack{len(self.racks)}:{step}", (0.02, (hi - lo)[0] + 0.04, 0.05), 0.0,
-                        (cx, T[1, 3], 0.025), (0.3, 0.3, 0.35, 1.0))
+            cs = by_child.get(step)
+            if cs is not None and cs.parent == root and self._hangs(cs):
+                Rg = R @ pose(cs.position_m, cs.quaternion_wxyz)[:3, :3]
+                z_low = min((Rg @ corner)[2] for corner in _corners(geo))
+                T = _T(Rg, (fx + noise[0], -side * RACK_OFFSET_M + noise[1], 0.002 - z_low))
+                thin = int(np.argmin(hi - lo))
+                n = Rg[:, thin]
+                for s in (-1, 1):
+                    centre = T[:3, 3] + Rg @ ((hi + lo) / 2.0) + s * n * ((hi - lo)[thin] / 2.0 + 0.011)
+                    name = f"rack{len(self.racks)}:{step}"
+                    self.racks[name] = self.cell.add_box(name, (0.12, 0.02, 0.05) if abs(n[1]) > 0.5 else (0.02, 0.12, 0.05),
+                                                         0.0, (centre[0], centre[1], 0.025), (0.3, 0.3, 0.35, 1.0))
             else:
-                # standing on its seat end (its y up), faces along the cell's axes
-                T = _T(_rot(0, math.pi / 2), (x + noise[0], PARTS_ROW_Y + noise[1], 0.001 - lo[1]))
+                # standing on its joined end (its y up)
+                T = _T(_rot(0, math.pi / 2), (x + noise[0], side * PARTS_ROW_Y + noise[1], 0.001 - lo[1]))
                 x += PARTS_ROW_STEP
             self._body(step, T, static=False)
         for c in self.plan.constraints:  # pegs and holes are not modelled: a child passes through its parent
@@ -361,15 +433,54 @@ class Assembly:
             self.cell.step_idle()
         self.scene.add_box("table", _T(np.eye(3), (0.45, 0.0, -0.03)), np.array([-0.8, -1.0, -0.02]), np.array([0.8, 1.0, 0.02]))
         self.scene.add_box("fixture", _T(np.eye(3), (fx, fy, h / 2.0)), -np.array([0.05, 0.05, h / 2.0]),
-                           np.array([0.05, 0.05, h / 2.0]), 0.01)
+                           np.array([0.05, 0.05, h / 2.0]), SCENE_MARGIN_M)
+        for name, body in self.racks.items():
+            pos, orn = self.p.getBasePositionAndOrientation(body)
+            half = np.array(self.p.getCollisionShapeData(body, -1)[0][3]) / 2.0
+            self.scene.add_box(name, _T(_R_from_xyzw(orn), pos), -half, half, SCENE_MARGIN_M)
         for name in [root] + list(self.plan.steps):
             self._scene_part(name)
+
+    def _hangs(self, c: Constraint) -> bool:
+        """The child hangs below its parent once the seating is turned upside down (the back)."""
+        T = pose(c.position_m, c.quaternion_wxyz)
+        return bool(T[1, 1] > 0.5)  # its y along the seating's y, which points down
+
+    def _choose_root_orientation(self) -> F64:
+        """The seating upside down (its y down), turned about the vertical so that, in the
+        plan's order, no child standing on it is carried in from the robot's side past one
+        placed before it, and a hanging child is at a side (not between robot and post, not
+        beyond it)."""
+        flipped = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]])
+        by_child = {c.child: c for c in self.plan.constraints}
+        best: tuple[tuple[int, int, int], F64] | None = None
+        for k in range(4):
+            R = _rot(2, k * math.pi / 2) @ flipped
+            conflicts = sideways = 0
+            placed: list[tuple[F64, float]] = []
+            for step in self.plan.steps:
+                c = by_child.get(step)
+                if c is None or c.parent != self.plan.root:
+                    continue
+                g = self._geometry(step)
+                p = R @ np.array(c.position_m)
+                r = float(max(np.abs(g.bbox_min_m[0]), g.bbox_max_m[0], np.abs(g.bbox_min_m[2]), g.bbox_max_m[2]))
+                if self._hangs(c):
+                    sideways += int(abs(p[1]) < abs(p[0]))
+                    continue
+                conflicts += sum(1 for q, rq in placed if q[0] < p[0] and abs(q[1] - p[1]) < r + rq + CLEARANCE_M)
+                placed.append((p, r))
+            key = (conflicts, sideways, k)
+            if best is None or key < best[0]:
+                best = (key, R)
+        assert best is not None
+        return best[1]
 
     def _scene_part(self, name: str) -> None:
         g = self._geometry(name)
         self.scene.remove(name)
         self.scene.add_box(name, self.T_world(name) if name != self.plan.root else self.T_world_root,
-                           np.array(g.bbox_min_m), np.array(g.bbox_max_m), 0.01)
+                           np.array(g.bbox_min_m), np.array(g.bbox_max_m), SCENE_MARGIN_M)
 
     # ------------------------------------------------------------------ helpers
     def T_world(self, name: str) -> F64:
@@ -396,17 +507,22 @@ class Assembly:
         lo, hi = np.array(self.cell.limits.position_min), np.array(self.cell.limits.position_max)
         return np.where((q < lo) | (q > hi), q - 2 * math.pi * np.round((q_now - q) / (2 * math.pi)), q)
 
+    def _ik_near(self, T_world_tcp: F64, q_seed: F64) -> F64:
+        """IK from ``q_seed`` alone (the branch continues), else with the cell's full seeding."""
+        T_base = np.linalg.inv(self.cell.T_world_base) @ T_world_tcp
+        try:
+            return np.array(self.cell.kin.ik(T_base, q_seed=q_seed, rng=self.rng, random_seeds=0).q)
+        except IKError:
+            return self.cell.ik_world(T_world_tcp, q_seed)
+
     def _ik_path(self, poses: list[F64], q_start: F64) -> list[F64]:
         wps = [q_start]
         for T in poses:
-            q = self.cell.ik_world(T, wps[-1])
+            q = self._ik_near(T, wps[-1])
             if np.abs(q - wps[-1]).max() > MAX_JOINT_STEP_RAD:
                 raise PlacementError(f"IK jumps {np.abs(q - wps[-1]).max():.2f} rad between path points")
             wps.append(q)
         return wps
-
-    def _plan(self, poses: list[F64], q_start: F64) -> Trajectory:
-        return plan_path(np.array(self._ik_path(poses, q_start)), self.cell.limits, self.cell.kin)
 
     def _run(self, traj: Trajectory, part: str, phase: str) -> ExecutionReport:
         report = self.cell.execute(traj)
@@ -419,24 +535,12 @@ class Assembly:
         return report
 
     def _line(self, T0: F64, T1: F64, n: int = LINE_POINTS) -> list[F64]:
+        n = max(n, int(math.ceil(float(np.linalg.norm(T1[:3, 3] - T0[:3, 3])) / LINE_STEP_M)) + 1)
         out = []
         for k in range(1, n):
             s = k / (n - 1)
             out.append(_T(_slerp(T0[:3, :3], T1[:3, :3], s), T0[:3, 3] + s * (T1[:3, 3] - T0[:3, 3])))
         return out
-
-    def _arc(self, T0: F64, T1: F64, height: float) -> list[F64]:
-        """Up from T0 to ``height``, across, down to T1; the orientation turns on the way."""
-        up = T0[:3, 3].copy()
-        up[2] = max(height, up[2])
-        down = T1[:3, 3].copy()
-        down[2] = max(height, down[2])
-        out = []
-        for k in range(1, TRANSFER_POINTS + 1):
-            s = k / TRANSFER_POINTS
-            p = up + s * (down - up)
-            out.append(_T(_slerp(T0[:3, :3], T1[:3, :3], s), p))
-        return [_T(T0[:3, :3], up)] + out + self._line(out[-1], T1)
 
     def _free_axis_goals(self, c: Constraint) -> list[tuple[float, F64]]:
         """Goals ``(angle [rad], T_parent_child)`` within the constraint's rotation ranges."""
@@ -450,18 +554,76 @@ class Assembly:
                       if not any(abs(abs(a - b) - 2 * math.pi) < 1e-6 for b, _ in goals)]
         return goals
 
-    def _outside_outline(self, T_world_tcp: F64, parent: str) -> bool:
-        """The flange and the wrist behind it stay outside the parent's outline (in its plane)."""
-        T_parent = self.T_world(parent) if parent != self.plan.root else self.T_world_root
-        g = self._geometry(parent)
-        lo, hi = np.array(g.bbox_min_m), np.array(g.bbox_max_m)
-        z = T_world_tcp[:3, 2]
-        for back in (GRIPPER.tcp_offset, GRIPPER.tcp_offset + 0.12):
-            p = np.linalg.inv(T_parent) @ np.append(T_world_tcp[:3, 3] - back * z, 1.0)
-            inside = all(lo[i] - OUTLINE_CLEARANCE_M < p[i] < hi[i] + OUTLINE_CLEARANCE_M for i in (0, 2))
-            if inside and (z @ T_parent[:3, 1]) > -0.5:  # a tool reaching under the outline from its side
-                return False
-        return True
+    # ------------------------------------------------------------------ motions: plan, check, run
+    def _plan_moves(self, moves: list[tuple[str, F64]], q0: F64, touch_parent_last: bool = False) -> list[Move]:
+        """Plan ``moves`` (``("line", T)``: straight, IK point by point; ``("joint", T)``:
+        ruckig to an elbow-up IK solution) from ``q0``; every trajectory verified and checked
+        in the planning scene (raises PlacementError on a collision)."""
+        out: list[Move] = []
+        q = q0
+        T_now = np.asarray(self.cell.T_world_base @ self.cell.kin.fk(q0))
+        for i, (kind, T) in enumerate(moves):
+            if kind == "line":
+                wps = np.array(self._ik_path(self._line(T_now, T), q))
+                traj = plan_path(wps, self.cell.limits, self.cell.kin)
+            else:
+                q_goal = self._ik_elbow_up(T, q)
+                wps = np.array([q, q_goal])
+                traj = plan_point_to_point(q, q_goal, self.cell.limits, self.cell.kin)
+            hit = self.scene.first_collision(traj.q, touch_parent=touch_parent_last and i == len(moves) - 1)
+            if hit:
+                raise PlacementError(f"the robot would touch {hit}")
+            out.append(Move(kind, wps, traj))
+            q, T_now = wps[-1], T
+        return out
+
+    def _plan_transfer(self, T_target: F64, q0: F64, finish: list[tuple[str, F64]] | None = None,
+                       touch_parent_last: bool = False) -> list[Move]:
+        """To ``T_target`` (then through ``finish``): a joint move; or straight up, a joint move
+        at that height and straight down; or the same by way of a point near the robot (reached
+        straight or by a joint move); the first whose every trajectory verifies and is
+        collision-free."""
+        T_now = np.asarray(self.cell.T_world_base @ self.cell.kin.fk(q0))
+        finish = finish or []
+        options: list[list[tuple[str, F64]]] = []
+        for extra in (0.0, 0.15):
+            z = max(T_now[2, 3], T_target[2, 3], SAFE_HEIGHT_M if extra else 0.0) + extra
+            up, over = T_now.copy(), T_target.copy()
+            up[2, 3] = over[2, 3] = z
+            near = up.copy()
+            near[:2, 3] = NEAR_XY
+            head = [("line", up)] if z - T_now[2, 3] > 1e-3 else []
+            tail = [("line", T_target)] if z - T_target[2, 3] > 1e-3 else []
+            low = near.copy()
+            low[2, 3] = max(T_target[2, 3], SAFE_HEIGHT_M)
+            beside = up.copy()
+            beside[1, 3] = FIXTURE_XY[1] + self.row_side * BESIDE_M
+            beside_low = beside.copy()
+            beside_low[2, 3] = low[2, 3]
+            for via in ([], [("line", near)], [("line", near), ("line", low)], [("line", beside), ("line", beside_low)],
+                        [("joint", near)]):
+                options += [head + via + [("joint", over)] + tail, head + via + [("joint", T_target)]]
+        errors = []
+        for option in options:
+            try:
+                return self._plan_moves(option + finish, q0, touch_parent_last)
+            except (MotionError, PlacementError) as error:
+                errors.append(str(error))
+        raise PlacementError("no collision-free transfer: " + "; ".join(dict.fromkeys(errors)))
+
+    def _execute(self, moves: list[Move], part: str, phases: str | list[str], touch_parent_last: bool = False) -> None:
+        """Run planned moves, each re-planned from the measured joints (and checked again)."""
+        names = [phases] * len(moves) if isinstance(phases, str) else phases
+        for i, (m, phase) in enumerate(zip(moves, names, strict=True)):
+            q_now, _ = self.cell.joint_state()
+            if m.kind == "line":
+                traj = plan_path(np.array([q_now] + list(m.waypoints[1:])), self.cell.limits, self.cell.kin)
+            else:
+                traj = plan_point_to_point(q_now, m.waypoints[-1], self.cell.limits, self.cell.kin)
+            hit = self.scene.first_collision(traj.q, touch_parent=touch_parent_last and i == len(moves) - 1)
+            if hit:
+                raise PlacementError(f"re-planned from the measured joints, the robot would touch {hit}")
+            self._run(traj, part, phase)
 
     # ------------------------------------------------------------------ gripping
     def _grasp(self, part: str) -> tuple[bool, str]:
@@ -490,129 +652,122 @@ class Assembly:
             self._held = None
         self.cell.set_gripper(GRIPPER.max_gap)
         self.monitor.held = None
+        self.scene.drop()
 
     def _grasp_pose(self, part: str) -> F64:
-        """``T_world_tcp`` for picking ``part`` where it stands."""
+        """``T_world_tcp`` for picking ``part`` where it stands: a leg from above across its
+        section below its free end; a hanging child (the back) at its side edge nearest the
+        robot, across its thickness, the edge found by a ray along the tool axis."""
         g = self._geometry(part)
         T = self.T_world(part)
         lo, hi = np.array(g.bbox_min_m), np.array(g.bbox_max_m)
-        if g.type == "back" or (hi - lo)[0] > GRIPPER.max_gap:
-            # from above, fingers across the part's z (its thickness)
+        c = next((c for c in self.plan.constraints if c.child == part), None)
+        if c is not None and self._hangs(c):
+            thin = int(np.argmin(hi - lo))
+            across = 0 if thin == 2 else 2
+            sign = 1.0 if T[0, across] < 0 else -1.0  # the end of this body axis nearest the robot
+            z_tool = -sign * T[:3, across]
+            centre = (lo + hi) / 2.0
+            centre[1] = lo[1] + SIDE_GRASP_FROM_END_M
+            outside = centre.copy()
+            outside[across] = sign * (float(max(-lo[across], hi[across])) + 0.3)
+            start, end = T[:3, :3] @ outside + T[:3, 3], T[:3, :3] @ centre + T[:3, 3]
+            hit = self.p.rayTest(start.tolist(), end.tolist())[0]
+            if int(hit[0]) != self.ids[part]:
+                raise PlacementError(f"the edge of '{part}' was not found where expected")
+            p = np.array(hit[3]) + SIDE_GRASP_DEPTH_M * z_tool
+            y_tool = T[:3, thin]
+        else:
             p = T[:3, :3] @ np.array([(lo[0] + hi[0]) / 2, hi[1] - TOP_GRASP_DEPTH_M, (lo[2] + hi[2]) / 2]) + T[:3, 3]
             z_tool = -T[:3, 1]
-            y_tool = T[:3, 2]
-        else:
-            # from the side, tool horizontal towards the part's +z face seen from the robot's side
-            p = T[:3, :3] @ np.array([(lo[0] + hi[0]) / 2, hi[1] - LEG_GRASP_FROM_END_M, (lo[2] + hi[2]) / 2]) + T[:3, 3]
-            faces = [T[:3, 0], -T[:3, 0], T[:3, 2], -T[:3, 2]]
-            radial = np.array([p[0], p[1], 0.0]) / np.linalg.norm(p[:2])
-            z_tool = max(faces, key=lambda f: float(f @ radial))  # pointing away from the robot
-            z_tool = z_tool - (z_tool @ np.array([0, 0, 1.0])) * np.array([0, 0, 1.0])
-            z_tool /= np.linalg.norm(z_tool)
-            y_tool = np.cross(np.array([0, 0, 1.0]), z_tool)
+            y_now = self.T_world_tcp()[:3, 1]
+            y_tool = max([T[:3, 0], -T[:3, 0], T[:3, 2], -T[:3, 2]], key=lambda v: float(v @ y_now))
+        y_tool = y_tool - (y_tool @ z_tool) * z_tool
+        y_tool /= np.linalg.norm(y_tool)
         x_tool = np.cross(y_tool, z_tool)
         return _T(np.column_stack([x_tool, y_tool, z_tool]), p)
 
+    def _out_offset(self, T_app_part: F64, part: str, parent: str, u: F64) -> float:
+        """How far a carried part at ``T_app_part`` must move along the horizontal ``u`` for its
+        box to clear the parent's box by CLEARANCE_M [m]."""
+        T_parent = self.T_world_root if parent == self.plan.root else self.T_world(parent)
+        child = min(float(u @ (T_app_part[:3, :3] @ k + T_app_part[:3, 3])) for k in _corners(self._geometry(part)))
+        outline = max(float(u @ (T_parent[:3, :3] @ k + T_parent[:3, 3])) for k in _corners(self._geometry(parent)))
+        return max(0.0, outline + CLEARANCE_M - child)
+
     # ------------------------------------------------------------------ one step
-    def _raised(self, T: F64, height: float) -> F64:
-        out = T.copy()
-        out[2, 3] = max(out[2, 3], height)
-        return out
-
-    def _transit(self, T_from: F64, T_to: F64, q_now: F64) -> tuple[Trajectory | None, Trajectory, list[F64]]:
-        """Up to a safe height, a joint move above ``T_to``, straight down to it: three
-        trajectories (the first None when already high), planned before any moves."""
-        T_up = self._raised(T_from, SAFE_HEIGHT_M)
-        t_up = None
-        q_up = q_now
-        if not np.allclose(T_up, T_from):
-            t_up = self._plan(self._line(T_from, T_up), q_now)
-            q_up = np.array(t_up.q[-1])
-        T_above = self._raised(T_to, SAFE_HEIGHT_M)
-        q_above = self._ik_elbow_up(T_above, q_up)
-        t_joint = plan_point_to_point(q_up, q_above, self.cell.limits, self.cell.kin)
-        down = self._ik_path(self._line(T_above, T_to), q_above) if not np.allclose(T_above, T_to) else [q_above]
-        return t_up, t_joint, down
-
-    def _go(self, plans: tuple[Trajectory | None, Trajectory, list[F64]], part: str, phase: str) -> None:
-        t_up, t_joint, down = plans
-        if t_up is not None:
-            self._run(t_up, part, phase + ":up")
-        self._run(t_joint, part, phase + ":joint")
-        if len(down) > 1:
-            q_now, _ = self.cell.joint_state()
-            self._run(plan_path(np.array([q_now] + down[1:]), self.cell.limits, self.cell.kin), part, phase + ":down")
-
     def place_step(self, c: Constraint) -> PartResult:
         part = c.child
         q_now, _ = self.cell.joint_state()
         T_grasp = self._grasp_pose(part)
         T_pre = _T(T_grasp[:3, :3], T_grasp[:3, 3] - T_grasp[:3, 2] * 0.12)  # back along the tool axis
         self.cell.set_gripper(GRIPPER.max_gap)
-        self._go(self._transit(self.T_world_tcp(), T_pre, q_now), part, "to-part")
+        self._execute(self._plan_transfer(T_pre, q_now), part, "to-part")
         q_now, _ = self.cell.joint_state()
-        self._run(self._plan(self._line(T_pre, T_grasp), q_now), part, "approach-part")
+        self._run(plan_path(np.array(self._ik_path(self._line(self.T_world_tcp(), T_grasp), q_now)),
+                            self.cell.limits, self.cell.kin), part, "approach-part")
         ok, why = self._grasp(part)
         self.scene.remove(part)
         if not ok:
             self._release()
             return PartResult(part, "", False, math.inf, math.inf, True, note=why)
         T_part_tcp = np.linalg.inv(self.T_world(part)) @ self.T_world_tcp()
+        g = self._geometry(part)
+        self.scene.hold(np.array(g.bbox_min_m), np.array(g.bbox_max_m), np.asarray(np.linalg.inv(T_part_tcp), float), c.parent)
         T_lift = self.T_world_tcp()
         T_lift[2, 3] += 0.10
         q_now, _ = self.cell.joint_state()
-        self._run(self._plan(self._line(self.T_world_tcp(), T_lift), q_now), part, "lift")
-        # choose the goal within the degrees of freedom: the first whose motions plan and verify
+        self._execute(self._plan_moves([("line", T_lift)], q_now), part, "lift")
+        # choose the goal within the degrees of freedom: the first whose motions plan, verify and are collision-free
         T_parent = self.T_world_root if c.parent == self.plan.root else self.T_world(c.parent)
-        errors = []
+        R_tool = self.T_world_tcp()[:3, :3]
+        goals = []
         for angle, T_pc in self._free_axis_goals(c):
+            T_goal = T_parent @ T_pc @ T_part_tcp
+            turn = math.acos(float(np.clip((np.trace(R_tool.T @ T_goal[:3, :3]) - 1) / 2, -1, 1)))
+            goals.append((turn, abs(angle), angle, T_pc))
+        goals.sort(key=lambda x: (round(x[0], 6), x[1]))
+        errors = []
+        hangs = self._hangs(c)
+        for _, _, angle, T_pc in goals:
             T_goal_part = T_parent @ T_pc
             T_goal = T_goal_part @ T_part_tcp
-            if not self._outside_outline(T_goal, c.parent):
-                errors.append(f"{math.degrees(angle):.0f} deg: the wrist would be inside the parent's outline")
-                continue
             T_app_part = T_goal_part.copy()
             T_app_part[:3, 3] += T_goal_part[:3, 1] * APPROACH_M
             T_app = T_app_part @ T_part_tcp
+            # in from outside the parent's outline: from its side for a hanging child, else from the robot's side
+            if hangs:
+                u = T_app_part[:3, 3] - T_parent[:3, 3]
+                u[2] = 0.0
+                u /= max(float(np.linalg.norm(u)), 1e-9)
+            else:
+                u = np.array([-1.0, 0.0, 0.0])
             T_out = T_app.copy()
-            if abs(T_goal[2, 2]) < 0.5:  # a horizontal tool comes in from outside the parent
-                T_out[:3, 3] -= 0.15 * T_goal[:3, 2]
+            T_out[:3, 3] += u * self._out_offset(T_app_part, part, c.parent, u)
             try:
                 q_now, _ = self.cell.joint_state()
-                transit = self._transit(self.T_world_tcp(), T_out, q_now)
-                q_out = transit[2][-1]
-                to_app = self._ik_path(self._line(T_out, T_app), q_out) if not np.allclose(T_out, T_app) else [q_out]
-                insert = self._ik_path(self._line(T_app, T_goal), to_app[-1])
-                t_app = plan_path(np.array(to_app), self.cell.limits, self.cell.kin) if len(to_app) > 1 else None
-                t_in = plan_path(np.array(insert), self.cell.limits, self.cell.kin)
-                qs = [t.q for t in (transit[0], transit[1], t_app, t_in) if t is not None] + [np.array(transit[2])]
-                hit = next((h for h in (self.scene.first_collision(q) for q in qs) if h), "")
-                if hit:
-                    raise PlacementError(f"the robot would touch {hit}")
+                finish = [("line", T_app), ("line", T_goal)]
+                moves = self._plan_transfer(T_out, q_now, finish, touch_parent_last=True)
             except (MotionError, PlacementError) as error:
                 errors.append(f"{math.degrees(angle):.0f} deg: {error}")
                 continue
-            self._go(transit, part, "transfer")
-            if t_app is not None:
-                q_now, _ = self.cell.joint_state()
-                self._run(plan_path(np.array([q_now] + to_app[1:]), self.cell.limits, self.cell.kin), part, "approach-slot")
-            q_now, _ = self.cell.joint_state()
-            self._run(plan_path(np.array([q_now] + insert[1:]), self.cell.limits, self.cell.kin), part, "insert")
-            self._release()
+            phases = ["transfer"] * (len(moves) - 2) + ["approach-slot", "insert"]
+            self._execute(moves, part, phases, touch_parent_last=True)
             joined, slot = self._join(part, c.parent)
-            q_now, _ = self.cell.joint_state()
+            self._release()
             T_back = self.T_world_tcp()
             T_away = T_back.copy()
             T_away[:3, 3] -= T_back[:3, 2] * 0.12
-            self._run(self._plan(self._line(T_back, T_away), q_now), part, "retreat")
+            q_now, _ = self.cell.joint_state()
+            self._execute(self._plan_moves([("line", T_away)], q_now), part, "retreat")  # the fingers leave the part
             self._scene_part(part)
             return PartResult(part, slot, joined, 0.0, 0.0, False, math.degrees(angle))
         self._release()
         raise PlacementError(f"no goal of '{part}' within its degrees of freedom could be planned: " + "; ".join(errors))
 
     def _join(self, part: str, parent: str) -> tuple[bool, str]:
-        """Form the joint if ``part`` lies within the tolerance of a free reference slot."""
-        self.cell.hold(0.05)
+        """While the fingers still hold it: form the joint (a fixed constraint to the parent at
+        the pose where the child is) if ``part`` lies within the tolerance of a free reference slot."""
         slot, pos_err, ori_err = self.slot_error(part)
         if slot and pos_err <= self.reference.tolerance_position_m and ori_err <= self.reference.tolerance_orientation_deg:
             parent_id = self.ids[parent]

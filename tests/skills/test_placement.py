@@ -25,9 +25,11 @@ def test_shipped_plans_load(name):
 
 
 @needs_data
-@pytest.mark.xfail(reason="execution does not yet find collision-free, reachable goals for every leg (docs/plans.md)",
-                   strict=False)
-@pytest.mark.parametrize("name", ["chair", "bench"])
+@pytest.mark.parametrize("name", [
+    pytest.param("chair", marks=pytest.mark.xfail(
+        reason="the last near leg and the back find no reachable, collision-free transfer yet (docs/plans.md)",
+        strict=True)),
+    "bench"])
 def test_assembled_with_no_fallen_part(name, tmp_path):
     from skills.placement import run_plan_file
 
