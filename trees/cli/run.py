@@ -67,7 +67,7 @@ def file_kind(path: str) -> str:
     if root is None:
         raise UsageError(diagnostics)
     kind = root.get("kind") if root.kind == "map" else None
-    if kind is None or kind.kind != "scalar" or str(kind.raw) not in ("policy", "recipe"):
+    if kind is None or kind.kind != "scalar" or str(kind.raw) not in ("policy", "recipe", "plan"):
         found = f"'{kind.raw}'" if kind is not None and kind.kind == "scalar" else "no kind"
         raise UsageError([Diagnostic(display, kind.mark.line if kind else 0, kind.mark.column if kind else 0,
                                      "wrong-kind", f"{found}: cobot run takes a policy (kind: policy) "
@@ -112,6 +112,10 @@ def run(args: argparse.Namespace) -> int:
     kind = file_kind(args.file)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    if kind == "plan":  # a learned assembly plan: validation by execution in the simulated cell
+        from skills.placement import run_plan_file
+
+        return run_plan_file(args.file, seed=args.seed, out_dir=out, gui=args.gui)
     store = None
     known: list[str] = []
     tree: py_trees.behaviour.Behaviour

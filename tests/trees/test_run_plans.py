@@ -1,0 +1,35 @@
+"""``cobot run PLAN``: a ``kind: plan`` recipe is validated by execution in the simulated cell."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from knowledge.plans import read_plan, reference_file
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.skipif(reference_file() is None,
+                    reason="the 3rdHand data folder (chair_bench_constraints.yaml, meshes) is missing; "
+                           "set COBOT_3RDHAND_DATA")
+@pytest.mark.parametrize("name", [
+    pytest.param("chair", marks=pytest.mark.xfail(
+        reason="the last near leg and the back find no reachable, collision-free transfer yet (docs/plans.md)",
+        strict=True)),
+    "bench"])
+def test_cobot_run_plan(name, tmp_path):
+    recipe = REPO / "recipes" / f"{name}.yaml"
+    done = subprocess.run([sys.executable, "-m", "trees.cli", "run", str(recipe), "--seed", "0", "--out", str(tmp_path)],
+                          cwd=REPO, capture_output=True, text=True, timeout=300)
+    records = [json.loads(line) for line in (tmp_path / "run.jsonl").read_text().splitlines()]
+    parts = [r for r in records if r["record"] == "part"]
+    assert [p["part"] for p in parts] == list(read_plan(recipe).steps)
+    assert all({"part", "position_error_mm", "orientation_error_deg", "fallen"} <= set(p) for p in parts)
+    assert any(r["record"] == "trajectory" for r in records)
+    assert [p["part"] for p in parts if p["fallen"]] == [], done.stderr[-2000:]
+    assert done.returncode == 0, done.stderr[-2000:]
