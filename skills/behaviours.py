@@ -98,6 +98,30 @@ def check_skills(model: Model) -> None:
         raise SkillError(problems)
 
 
+class UsesWorld:
+    """Mixin for behaviours that read or act in a world: it arrives through
+    ``setup(world=...)`` (so a tree can be built offline and set up later); ``self.world``
+    raises a clear error until then."""
+
+    _world_ref: World | None = None
+    name: str
+
+    def setup(self, **kwargs: Any) -> None:
+        world = kwargs.get("world")
+        if world is not None:
+            self._world_ref = world
+
+    @property
+    def world(self) -> World:
+        if self._world_ref is None:
+            raise RuntimeError(f"{self.name}: not set up with a world (call setup(world=...))")
+        return self._world_ref
+
+    @property
+    def has_world(self) -> bool:
+        return self._world_ref is not None
+
+
 def _fails(conditions: tuple[Condition, ...], objects: tuple[tuple[str, str], ...]) -> Condition | None:
     for c in conditions:
         if not c.test(objects):
@@ -105,23 +129,16 @@ def _fails(conditions: tuple[Condition, ...], objects: tuple[tuple[str, str], ..
     return None
 
 
-class StepSkill(py_trees.behaviour.Behaviour):
+class StepSkill(UsesWorld, py_trees.behaviour.Behaviour):
     """One atomic step of an action by one agent, guarded by its pre, hold and post
     conditions, carried out by the world as a job."""
 
     def __init__(self, spec: StepSpec, name: str | None = None):
         super().__init__(name or spec.name)
         self.spec = spec
-        self.world: World | None = None
         self.job: Job | None = None
         self._phase = "pre"
         self._waited_since: float | None = None
-
-    def setup(self, **kwargs: Any) -> None:
-        world = kwargs.get("world")
-        if world is None:
-            raise KeyError(f"{self.name}: setup() needs world=...")
-        self.world = world
 
     def dump_kind(self) -> str:
         return "Action"
@@ -139,14 +156,9 @@ class StepSkill(py_trees.behaviour.Behaviour):
         self._phase = "pre"
         self._waited_since = None
 
-    def _world(self) -> World:
-        if self.world is None:
-            raise RuntimeError(f"{self.name}: not set up with a world (call tree.setup(world=...))")
-        return self.world
-
     def _settled(self) -> tuple[tuple[str, str], ...] | None:
         """The perceived objects, or None while perception has not settled (within SETTLE_S)."""
-        world = self._world()
+        world = self.world
         seen = world.perceive()
         if seen.known:
             self._waited_since = None
@@ -158,7 +170,7 @@ class StepSkill(py_trees.behaviour.Behaviour):
         return None
 
     def update(self) -> Status:
-        world = self._world()
+        world = self.world
         try:
             if self._phase == "pre":
                 objects = self._settled()
@@ -206,7 +218,7 @@ class StepSkill(py_trees.behaviour.Behaviour):
             return Status.FAILURE
 
     def terminate(self, new_status: Status) -> None:
-        if self.job is not None and not self.job.done and self.world is not None:
+        if self.job is not None and not self.job.done and self.has_world:
             # Halted (or failed) while running: stop smoothly; never a success.
             self.world.stop(self.job)
         if new_status == Status.INVALID and self.job is not None and self.job.status not in (FAILED, STOPPED):
@@ -217,23 +229,17 @@ class _Unknown(Exception):
     pass
 
 
-class PrerequisiteGuard(py_trees.behaviour.Behaviour):
+class PrerequisiteGuard(UsesWorld, py_trees.behaviour.Behaviour):
     """The prerequisites of an action on the agents' previous actions, checked once."""
 
     def __init__(self, prerequisite: Prerequisite):
         super().__init__(prerequisite.question)
         self.prerequisite = prerequisite
-        self.world: World | None = None
-
-    def setup(self, **kwargs: Any) -> None:
-        self.world = kwargs.get("world")
 
     def dump_kind(self) -> str:
         return "Condition"
 
     def update(self) -> Status:
-        if self.world is None:
-            raise RuntimeError(f"{self.name}: not set up with a world")
         last = self.world.last
         if self.prerequisite.test(last):
             self.feedback_message = "yes"
@@ -243,23 +249,17 @@ class PrerequisiteGuard(py_trees.behaviour.Behaviour):
         return Status.FAILURE
 
 
-class RecordAction(py_trees.behaviour.Behaviour):
+class RecordAction(UsesWorld, py_trees.behaviour.Behaviour):
     """Records a finished action as the agents' previous action."""
 
     def __init__(self, action: Action):
         super().__init__(f"done: {action.id}")
         self.action = action
-        self.world: World | None = None
-
-    def setup(self, **kwargs: Any) -> None:
-        self.world = kwargs.get("world")
 
     def dump_kind(self) -> str:
         return "Action"
 
     def update(self) -> Status:
-        if self.world is None:
-            raise RuntimeError(f"{self.name}: not set up with a world")
         self.world.record(self.action)
         return Status.SUCCESS
 

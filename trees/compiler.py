@@ -64,9 +64,8 @@ from knowledge.model import Model
 from knowledge.proposals import Action, Engine, engine_for
 from knowledge.recipe import Recipe
 from knowledge.state import ProcessState
-from skills.behaviours import skill_tree
+from skills.behaviours import UsesWorld, skill_tree
 from skills.execution import failure_message
-from skills.world import World
 
 #: Default patience of an action [s of simulated time]: longer, and it fails (then: teaching).
 ACTION_LIMIT_S = 60.0
@@ -136,13 +135,7 @@ class CompileError(PolicyError):
     feasible in its state)."""
 
 
-def _world(node: py_trees.behaviour.Behaviour, world: World | None) -> World:
-    if world is None:
-        raise RuntimeError(f"{node.name}: not set up with a world (call setup(world=...))")
-    return world
-
-
-class FinalReached(py_trees.behaviour.Behaviour):
+class FinalReached(UsesWorld, py_trees.behaviour.Behaviour):
     """Condition: the live perceived state is final (the model's final state, or a state the
     policy marks final)."""
 
@@ -150,16 +143,12 @@ class FinalReached(py_trees.behaviour.Behaviour):
         super().__init__(name)
         self.model = model
         self.finals = finals
-        self.world: World | None = None
-
-    def setup(self, **kwargs: Any) -> None:
-        self.world = kwargs.get("world")
 
     def dump_kind(self) -> str:
         return "Condition"
 
     def update(self) -> Status:
-        world = _world(self, self.world)
+        world = self.world
         seen = world.perceive()
         if not seen.known:
             self.feedback_message = "no: perception has not settled"
@@ -172,18 +161,14 @@ class FinalReached(py_trees.behaviour.Behaviour):
         return Status.FAILURE
 
 
-class Perceive(py_trees.behaviour.Behaviour):
+class Perceive(UsesWorld, py_trees.behaviour.Behaviour):
     """Snapshots the settled perceived state (objects and the agents' previous actions);
     RUNNING while perception reports an unknown state, FAILURE after :data:`SETTLE_S`."""
 
     def __init__(self, snapshot: Snapshot, name: str = "perceive state"):
         super().__init__(name)
         self.snapshot = snapshot
-        self.world: World | None = None
         self._since: float | None = None
-
-    def setup(self, **kwargs: Any) -> None:
-        self.world = kwargs.get("world")
 
     def dump_kind(self) -> str:
         return "Action"
@@ -196,7 +181,7 @@ class Perceive(py_trees.behaviour.Behaviour):
         self.snapshot.state = None
 
     def update(self) -> Status:
-        world = _world(self, self.world)
+        world = self.world
         seen = world.perceive()
         if seen.known:
             self.snapshot.state = seen.state(world.last)
@@ -213,7 +198,7 @@ class Perceive(py_trees.behaviour.Behaviour):
         return Status.RUNNING
 
 
-class StateIs(py_trees.behaviour.Behaviour):
+class StateIs(UsesWorld, py_trees.behaviour.Behaviour):
     """Condition: the step's snapshot is this state."""
 
     def __init__(self, key: str, snapshot: Snapshot):
@@ -235,18 +220,14 @@ class StateIs(py_trees.behaviour.Behaviour):
         return Status.FAILURE
 
 
-class SimTimeLimit(py_trees.decorators.Decorator):
+class SimTimeLimit(UsesWorld, py_trees.decorators.Decorator):
     """Fails (halting its child) when the child has been running for more than ``limit_s``
     [s] of simulated time; otherwise passes the child's status through."""
 
     def __init__(self, child: py_trees.behaviour.Behaviour, limit_s: float, name: str | None = None):
         super().__init__(name or f"within {limit_s:g} s", child)
         self.limit_s = limit_s
-        self.world: World | None = None
         self._started: float | None = None
-
-    def setup(self, **kwargs: Any) -> None:
-        self.world = kwargs.get("world")
 
     def dump_attributes(self) -> dict[str, str]:
         return {"limit_s": repr(self.limit_s)}
@@ -255,7 +236,7 @@ class SimTimeLimit(py_trees.decorators.Decorator):
         self._started = None
 
     def update(self) -> Status:
-        now = _world(self, self.world).sim_time_s
+        now = self.world.sim_time_s
         if self._started is None:
             self._started = now
         status = self.decorated.status
@@ -266,7 +247,7 @@ class SimTimeLimit(py_trees.decorators.Decorator):
         return status
 
 
-class Teach(py_trees.behaviour.Behaviour):
+class Teach(UsesWorld, py_trees.behaviour.Behaviour):
     """The teaching subtree's leaf: describes the deviation (which branch failed, or that the
     snapshot has no branch), waits for a settled perceived state, and hands both to the
     :class:`Recovery`.  A taught step is spliced into the tree; the step then succeeds and the
@@ -275,13 +256,12 @@ class Teach(py_trees.behaviour.Behaviour):
     def __init__(self, tree: PolicyTree, name: str = "teach"):
         super().__init__(name)
         self.tree = tree
-        self.world: World | None = None
         self.recovery: Recovery | None = None
         self._failed: tuple[str, str, str] | None = None
         self._since: float | None = None
 
     def setup(self, **kwargs: Any) -> None:
-        self.world = kwargs.get("world")
+        super().setup(**kwargs)
         self.recovery = kwargs.get("recovery")
 
     def dump_kind(self) -> str:
@@ -293,7 +273,7 @@ class Teach(py_trees.behaviour.Behaviour):
         self._since = None
 
     def update(self) -> Status:
-        world = _world(self, self.world)
+        world = self.world
         seen = world.perceive()
         if not seen.known:
             if self._since is None:
