@@ -53,7 +53,13 @@ def test_estimated_transform_matches_truth(model, held_out):
         from knowledge.demonstrations.synthetic import pair_key
 
         pair = pair_key(att.parent, att.child)
-        got = found[pair].transform
+        # The estimate of the detected interval that covers the final join (a pair can also
+        # be still together earlier, e.g. lying side by side, in another relative pose).
+        f0, f1 = demo.truth.intervals[pair][-1]
+        detected = found[pair]
+        overlap = [max(0, min(b, f1) - max(a, f0) + 1) for a, b in detected.intervals]
+        assert max(overlap) > 0.5 * (f1 - f0 + 1), (pair, detected.intervals, (f0, f1))
+        got = detected.transforms[overlap.index(max(overlap))]
         assert got is not None
         T_true = true[pair][-1]
         error_m = np.linalg.norm(got.matrix()[:3, 3] - T_true[:3, 3])
