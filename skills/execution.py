@@ -8,6 +8,7 @@ it finishes, and returns an :class:`ExecutionOutcome` with the state perceived a
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -66,12 +67,14 @@ class WorldExecutor:
 
 class SimExecutor(WorldExecutor):
     """A :class:`WorldExecutor` on a fresh simulated cell: the UR10 and the simulated human
-    (:class:`skills.simworld.SimWorld`), headless unless ``gui``."""
+    (:class:`skills.simworld.SimWorld`), headless unless ``gui``; with ``confirm`` in its
+    real-human mode (the person confirms each human step, see :class:`SimWorld`)."""
 
-    def __init__(self, model: Model, seed: int = 0, gui: bool = False, timeout_s: float = 600.0):
+    def __init__(self, model: Model, seed: int = 0, gui: bool = False, timeout_s: float = 600.0,
+                 confirm: Callable[[str], bool | None] | None = None):
         from skills.simworld import SimWorld
 
-        super().__init__(SimWorld(model, seed=seed, gui=gui), timeout_s)
+        super().__init__(SimWorld(model, seed=seed, gui=gui, confirm=confirm), timeout_s)
 
     def close(self) -> None:
         close = getattr(self.world, "close", None)

@@ -22,9 +22,11 @@ Deviations for tests and the demo (``deviations=``, each happens once):
 
 from __future__ import annotations
 
-from collections.abc import Generator, Iterable
+import select
+import sys
+from collections.abc import Callable, Generator, Iterable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TextIO
 
 import numpy as np
 
@@ -81,6 +83,14 @@ class _HumanJob:
     done_when: Any = None  #: predicate: the step's effect is there (e.g. a receive's grasp)
     deadline_s: float = 0.0
     commands: list[Any] = field(default_factory=list)
+    waiting: str | None = None  #: real-human mode: the step awaiting the person's confirmation
+
+
+#: Real-human mode: ``confirm(step_description)`` is polled each control period while a human
+#: step waits for the person: None = not yet, True = done, False = it failed.
+Confirm = Callable[[str], bool | None]
+#: The failure of a human step that the person reports as failed.
+PERSON_FAILED = "the person reports the step failed"
 
 
 #: Tool speed [m/s] kept instead of a protective stop while a person is nearer than the
@@ -150,7 +160,7 @@ class SimWorld:
     """The pybullet cell, the simulated human, safety and perception (see the module doc)."""
 
     def __init__(self, model: Model, seed: int = 0, gui: bool = False,
-                 deviations: Iterable[str] = (), safety: bool = True):
+                 deviations: Iterable[str] = (), safety: bool = True, confirm: Confirm | None = None):
         unknown = sorted(set(deviations) - set(DEVIATIONS))
         if unknown:
             raise ValueError(f"unknown deviation(s) {', '.join(unknown)}; known: {', '.join(DEVIATIONS)}")
@@ -178,6 +188,8 @@ class SimWorld:
             self.monitor = CollaborativeMonitor(ssm)
             self.cell.monitors.append(self.monitor)
         self.perception = Perception(model)
+        #: Real-human mode (see :meth:`_poll_humans`); None: the simulated human acts at once.
+        self.confirm = confirm
         self._robot: _RobotJob | None = None
         self._humans: list[_HumanJob] = []
         self._seen: tuple[float, Perceived] | None = None
@@ -508,6 +520,10 @@ class SimWorld:
         if h.command is None:
             job.finish(SUCCEEDED, self.sim_time_s)
             return
+        if self.confirm is not None:  # the person acts first; the simulated human follows
+            h.waiting = f"{step.agent}: {step.name[len(step.agent):].strip()}"
+            self._humans.append(h)
+            return
         human.command(h.command, *h.commands)
         self._humans.append(h)
 
@@ -537,10 +553,28 @@ class SimWorld:
         t = self.cell.part_types[body].name
         return self.model.affords(t, "human", atomic)
 
+    def _ask_person(self) -> None:
+        """Real-human mode: poll the person about the first human step that waits (one at a
+        time, in order).  On True the simulated human carries the step out, so that the cell
+        stays in step with what the person did; on False the step fails."""
+        h = next((h for h in self._humans if h.waiting is not None and not h.job.done), None)
+        if h is None or self.confirm is None or h.waiting is None:
+            return
+        answer = self.confirm(h.waiting)
+        if answer is None:
+            return
+        h.waiting = None
+        if answer:
+            h.deadline_s = self.sim_time_s + HUMAN_STEP_TIMEOUT_S
+            self.human.command(h.command, *h.commands)
+        else:
+            h.job.finish(FAILED, self.sim_time_s, PERSON_FAILED)
+
     def _poll_humans(self) -> None:
+        self._ask_person()
         results = {id(r.command): r for r in self.human.results}
         for h in self._humans:
-            if h.job.done:
+            if h.job.done or h.waiting is not None:
                 continue
             result = results.get(id(h.track if h.track is not None else h.command))
             if result is not None and result.status != "succeeded":
@@ -554,4 +588,77 @@ class SimWorld:
         self._humans = [h for h in self._humans if not h.job.done]
 
 
-__all__ = ["DEVIATIONS", "SimWorld"]
+class TerminalConfirm:
+    """A person at a terminal confirms the human steps (real-human mode of :class:`SimWorld`).
+
+    Each step is announced once on ``stdout``; an empty line (Enter) confirms it, ``f`` says it
+    failed.  The tick loop never waits for the person: ``stdin`` (a terminal, a pipe) is polled
+    with ``select`` (zero timeout, or ``wait_s`` to pace the simulation to the person) and a
+    line is read once one is there; where ``select`` cannot watch it (no file descriptor, or
+    Windows) lines are read as they come.  The end of the input counts as a failure: nobody is
+    left to confirm.
+    """
+
+    def __init__(self, stdin: TextIO, stdout: TextIO, wait_s: float = 0.0):
+        self.stdin = stdin
+        self.stdout = stdout
+        self.wait_s = wait_s
+        self._asked: str | None = None
+        self._fd = _selectable_fd(stdin)
+
+    def __call__(self, step_description: str) -> bool | None:
+        if step_description != self._asked:
+            self._asked = step_description
+            self.stdout.write(f"{step_description} — press Enter when done (or type f if it failed)\n")
+            self.stdout.flush()
+        line = self._read_line()
+        if line is None:
+            return None
+        if not line:
+            self._asked = None
+            self.stdout.write("  (end of input: the step counts as failed)\n")
+            self.stdout.flush()
+            return False
+        if not _isatty(self.stdin):
+            self.stdout.write(line if line.endswith("\n") else line + "\n")  # echo piped input
+        word = line.strip().lower()
+        if word in ("", "y", "yes", "done"):
+            self._asked = None
+            return True
+        if word in ("f", "fail", "failed", "n", "no"):
+            self._asked = None
+            return False
+        self.stdout.write(f"  '{line.strip()}': press Enter when done, or type f if it failed\n")
+        self.stdout.flush()
+        return None
+
+    def _read_line(self) -> str | None:
+        """The next line ('' at the end of the input), or None when none is there yet."""
+        if self._fd is not None:
+            ready, _, _ = select.select([self._fd], [], [], self.wait_s)
+            if not ready:
+                return None
+        try:
+            return self.stdin.readline()
+        except KeyboardInterrupt:
+            return ""
+
+
+def _selectable_fd(stream: TextIO) -> int | None:
+    """The file descriptor of ``stream`` when ``select`` can watch it (not on Windows)."""
+    if sys.platform == "win32":
+        return None
+    try:
+        return stream.fileno()
+    except (AttributeError, OSError, ValueError):
+        return None
+
+
+def _isatty(stream: TextIO) -> bool:
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+__all__ = ["CONTROL_PERIOD_S", "DEVIATIONS", "PERSON_FAILED", "Confirm", "SimWorld", "TerminalConfirm"]

@@ -46,6 +46,9 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--model", metavar="MODEL", help="the model of a policy (default: its process's embedded model)")
     p.add_argument("--seed", type=int, default=0, help="seed of the simulated cell (default 0)")
     p.add_argument("--gui", action="store_true", help="show the simulated cell in a window")
+    p.add_argument("--real-human", action="store_true",
+                   help="a person does the human steps and confirms each one (Enter: done, f: failed); "
+                        "the simulated human then repeats it in the simulated cell")
     p.add_argument("--symbolic", action="store_true",
                    help="run on the symbolic world (steps take effect at once, 1 s each)")
     p.add_argument("--deviate", metavar="KIND", action="append", default=[], choices=runner.DEVIATION_KINDS,
@@ -76,7 +79,8 @@ def file_kind(path: str) -> str:
 
 
 def make_world(model: Model, deviations: Sequence[str], *, symbolic: bool, seed: int, gui: bool,
-               known: Sequence[str] = (), patience_s: float = ACTION_LIMIT_S) -> tuple[World, str]:
+               known: Sequence[str] = (), patience_s: float = ACTION_LIMIT_S,
+               real_human: bool = False) -> tuple[World, str]:
     """The world to run in and its name: the simulated cell, or the symbolic world when asked
     (or when the simulator cannot be loaded, with a note)."""
     if not symbolic:
@@ -86,7 +90,13 @@ def make_world(model: Model, deviations: Sequence[str], *, symbolic: bool, seed:
             print(f"note: the simulated cell is not available ({error}); running symbolically",
                   file=sys.stderr)
         else:
-            return SimWorld(model, seed=seed, gui=gui, deviations=tuple(deviations)), "simulated"  # type: ignore[return-value]
+            confirm = None
+            if real_human:
+                from skills.simworld import CONTROL_PERIOD_S, TerminalConfirm
+
+                confirm = TerminalConfirm(sys.stdin, sys.stdout, wait_s=CONTROL_PERIOD_S)  # sim time keeps pace
+            return SimWorld(model, seed=seed, gui=gui, deviations=tuple(deviations),  # type: ignore[return-value]
+                            confirm=confirm), "simulated"
     return runner.DeviatingWorld(model, deviations, known=known, idle_s=patience_s + 10.0), "symbolic"
 
 
@@ -137,7 +147,7 @@ def run(args: argparse.Namespace) -> int:
         tree = compile_recipe(recipe)
     teacher = runner.make_teacher(args.teacher, model, sys.stdin, sys.stdout)
     world, name = make_world(model, args.deviate, symbolic=args.symbolic, seed=args.seed, gui=args.gui,
-                             known=known, patience_s=args.patience)
+                             known=known, patience_s=args.patience, real_human=args.real_human)
     header = {"seed": args.seed, "deviations": sorted(args.deviate), "input": Path(args.file).name}
     result = execute(tree, model, out, world=world, world_name=name, store=store, teacher=teacher,
                      limit_s=args.limit, header=header)

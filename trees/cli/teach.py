@@ -69,6 +69,9 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="carry out actions symbolically (instantly, by the model's effects)")
     p.add_argument("--seed", type=int, default=0, help="seed of the simulated cell (default 0)")
     p.add_argument("--gui", action="store_true", help="show the simulated cell in a window")
+    p.add_argument("--real-human", action="store_true",
+                   help="a person does the human steps and confirms each one (Enter: done, f: failed); "
+                        "the simulated human then repeats it in the simulated cell")
     p.set_defaults(func=run)
 
 
@@ -110,7 +113,12 @@ def make_executor(model: Model, args: argparse.Namespace) -> Executor:
         return SymbolicExecutor(model)
     from skills.execution import SimExecutor
 
-    return SimExecutor(model, seed=args.seed, gui=args.gui)
+    confirm = None
+    if getattr(args, "real_human", False):
+        from skills.simworld import CONTROL_PERIOD_S, TerminalConfirm
+
+        confirm = TerminalConfirm(sys.stdin, sys.stdout, wait_s=CONTROL_PERIOD_S)  # sim time keeps pace
+    return SimExecutor(model, seed=args.seed, gui=args.gui, confirm=confirm)
 
 
 # ---------------------------------------------------------------------------------------------
