@@ -43,7 +43,6 @@ from __future__ import annotations
 
 import json
 import math
-import struct
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -57,6 +56,7 @@ from knowledge.errors import InputError
 from knowledge.plans import Constraint, Plan, Reference, load_reference, read_plan
 from knowledge.plans.reference import PartGeometry, axis_error_deg, pose, position_error_m
 from skills.cell import GRIPPER, Cell, ExecutionReport, RobotState
+from skills.cell.meshes import mesh_shapes, stl_volume_m3
 from skills.motion import HOME_Q, IKError, MotionError, Trajectory, plan_path, plan_point_to_point
 
 F64 = NDArray[np.float64]
@@ -158,17 +158,6 @@ def _quat_xyzw(R: F64) -> list[float]:
 def _R_from_xyzw(q: Any) -> F64:
     from knowledge.demonstrations.geometry import quat_to_matrix
     return quat_to_matrix(np.array([q[3], q[0], q[1], q[2]], float))
-
-
-def stl_volume_m3(path: Path) -> float:
-    """Volume of a closed binary STL in millimetres [m^3]."""
-    raw = path.read_bytes()
-    n = struct.unpack("<I", raw[80:84])[0]
-    tri = np.frombuffer(raw[84:84 + 50 * n], dtype=np.dtype([("n", "<3f4"), ("v", "<9f4"), ("a", "<u2")]))
-    v = tri["v"].reshape(-1, 3, 3).astype(float) / 1000.0
-    return float(abs(np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2])).sum()) / 6.0)
-
-
 
 
 # ----------------------------------------------------------------------------- records
@@ -350,14 +339,7 @@ class Assembly:
         color = {"seating": (0.75, 0.55, 0.3, 1), "leg": (0.55, 0.35, 0.2, 1), "back": (0.7, 0.5, 0.25, 1)}.get(
             g.type, (0.6, 0.6, 0.6, 1))
         if self.use_meshes:
-            kwargs: dict[str, Any] = dict(fileName=str(g.mesh), meshScale=[0.001] * 3,
-                                          collisionFramePosition=list(g.mesh_position_m),
-                                          collisionFrameOrientation=list(g.mesh_quaternion_xyzw))
-            col = self.p.createCollisionShape(pybullet.GEOM_MESH, flags=pybullet.GEOM_FORCE_CONCAVE_TRIMESH if static else 0,
-                                              **kwargs)
-            vis = self.p.createVisualShape(pybullet.GEOM_MESH, fileName=str(g.mesh), meshScale=[0.001] * 3,
-                                           visualFramePosition=list(g.mesh_position_m),
-                                           visualFrameOrientation=list(g.mesh_quaternion_xyzw), rgbaColor=list(color))
+            col, vis = mesh_shapes(self.p, g.mesh, color, g.mesh_position_m, g.mesh_quaternion_xyzw, concave=static)
             volume = stl_volume_m3(g.mesh)
         else:
             half = ((hi - lo) / 2.0).tolist()

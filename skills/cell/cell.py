@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 from pybullet_utils.bullet_client import BulletClient
 
 from skills.cell.gripper import FINGER_JOINTS, GRIPPER, TCP_LINK, write_robot_urdf
+from skills.cell.meshes import find_mesh, mesh_shapes, stl_bounds_m
 from skills.motion import (
     HOME_Q,
     JOINT_NAMES,
@@ -244,6 +245,7 @@ class Cell:
         self.bodies: dict[str, int] = {}
         self.part_ids: dict[str, int] = {}
         self.part_types: dict[str, PartTypeLike] = {}
+        self._part_half_heights: dict[str, float] = {}  #: base above the bottom centre [m]
         self._held: tuple[str, int] | None = None
 
         urdf = write_robot_urdf(Path(self._tmp.name), visual=gui)
@@ -290,8 +292,23 @@ class Cell:
         self.bodies[name] = body_id
 
     def _add_part(self, name: str, part: PartTypeLike, bottom_center: NDArray[np.float64]) -> int:
-        center = bottom_center + np.array([0.0, 0.0, part.size[2] / 2.0])
-        body = self.add_box(name, part.size, part.mass, center, part.color)
+        """A part's body with its bottom centre at ``bottom_center`` [m]: the part type's mesh when
+        it names one and the mesh folder has it, else the box of its ``size``.  Either way the
+        body's base sits at its bounding box's centre, so the frame convention is the same."""
+        mesh = getattr(part, "mesh", None)
+        path = find_mesh(mesh) if mesh else None
+        if path is not None:
+            lo, hi = stl_bounds_m(path)
+            half_height = float(hi[2] - lo[2]) / 2.0
+            col, vis = mesh_shapes(self.p, path, part.color, position=(-(lo + hi) / 2.0).tolist())
+            center = bottom_center + np.array([0.0, 0.0, half_height])
+            body = int(self.p.createMultiBody(part.mass, col, vis, basePosition=center.tolist()))
+            self.add_body(name, body)
+        else:
+            half_height = part.size[2] / 2.0
+            center = bottom_center + np.array([0.0, 0.0, half_height])
+            body = self.add_box(name, part.size, part.mass, center, part.color)
+        self._part_half_heights[name] = half_height
         self.p.changeDynamics(body, -1, lateralFriction=0.8)
         self.part_ids[name] = body
         self.part_types[name] = part
@@ -327,11 +344,11 @@ class Cell:
     def part_position(self, name: str) -> NDArray[np.float64]:
         """Bottom-centre position of a part [m] in the cell frame."""
         pos, _ = self.p.getBasePositionAndOrientation(self.part_ids[name])
-        return np.array(pos) - np.array([0.0, 0.0, self.part_types[name].size[2] / 2.0])
+        return np.array(pos) - np.array([0.0, 0.0, self._part_half_heights[name]])
 
     def set_part_position(self, name: str, bottom_center: NDArray[np.float64] | tuple[float, ...]) -> None:
         """Teleport a part (bottom centre [m], axis-aligned) and zero its velocity."""
-        pos = as_vector("bottom_center", bottom_center, 3) + np.array([0.0, 0.0, self.part_types[name].size[2] / 2.0])
+        pos = as_vector("bottom_center", bottom_center, 3) + np.array([0.0, 0.0, self._part_half_heights[name]])
         self.p.resetBasePositionAndOrientation(self.part_ids[name], pos.tolist(), [0, 0, 0, 1])
         self.p.resetBaseVelocity(self.part_ids[name], [0, 0, 0], [0, 0, 0])
 
