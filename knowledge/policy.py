@@ -361,7 +361,7 @@ def _kind_and_version(root: YNode, ctx: Ctx) -> bool:
         return True  # the schema reports it
     kind, version = root.get("kind"), root.get("version")
     if kind is not None and kind.kind == "scalar" and kind.tag == "str" and kind.raw != KIND:
-        ctx.error(kind.mark, "bad-kind", "kind",
+        ctx.error(kind.mark, "wrong-kind", "kind",
                   f"this is a '{kind.raw}' file, not a policy (a policy file has kind: {KIND})")
         return False
     if version is not None and version.kind == "scalar" and version.tag == "int" and version.value != VERSION:

@@ -109,7 +109,7 @@ BAD = [
     ("negative value", ("      robot:pick_and_hold:ring: 1.0", "      robot:pick_and_hold:ring: -1.0"),
      f"22:33: bad-value: states.{S1}.actions.robot:pick_and_hold:ring: expected a number >= 0, found -1.0"),
     ("another kind of file", ("kind: policy", "kind: model"),
-     "5:7: bad-kind: kind: this is a 'model' file, not a policy (a policy file has kind: policy)"),
+     "5:7: wrong-kind: kind: this is a 'model' file, not a policy (a policy file has kind: policy)"),
     ("another version", ("version: 1", "version: 2"),
      "6:10: bad-version: version: version 2 is not supported; this program reads version 1"),
     ("missing key", ("process: heater\n", ""),
