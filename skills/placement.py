@@ -76,8 +76,8 @@ ROOT_MIN_HEIGHT_M = 0.30
 HANG_CLEARANCE_M = 0.05
 #: Where the legs wait on the table (a row on the side away from hanging children) [m].
 PARTS_ROW_Y = 0.50
-PARTS_ROW_X0 = 0.30
-PARTS_ROW_STEP = 0.18
+PARTS_ROW_X0 = 0.25
+PARTS_ROW_STEP = 0.14
 #: Distance of the back's rack from the fixture, on the back's side [m].
 RACK_OFFSET_M = 0.50
 #: A leg is held from above this far below its free end [m] (the palm stays 15 mm above it).
@@ -263,9 +263,12 @@ class PlanningScene:
             self.p.removeBody(self.held[0])
             self.held = None
 
-    def first_collision(self, qs: F64, every: int = 10, touch_parent: bool = False) -> str:
+    def first_collision(self, qs: F64, every: int = 10, touch_parent: bool = False,
+                        held_may_touch: tuple[str, ...] = ()) -> str:
         """The obstacle that a configuration of ``qs`` (N, 6), or the carried part, touches
-        ("" when none); ``touch_parent``: the carried part may touch its parent (the joining)."""
+        ("" when none); ``touch_parent``: the carried part may touch its parent (the joining);
+        ``held_may_touch``: obstacles the carried part (not the robot) may touch (the rack it
+        slides out of)."""
         names = {v: k for k, v in self.obstacles.items()}
         for q in list(qs[::every]) + [qs[-1]]:
             for j, x in zip(self.joints, q, strict=True):
@@ -279,7 +282,7 @@ class PlanningScene:
                 T = np.asarray(self.kin.fk(q)) @ T_tcp_part
                 self.p.resetBasePositionAndOrientation(body, T[:3, 3].tolist(), _quat_xyzw(T[:3, :3]))
                 for name, other in self.obstacles.items():
-                    if touch_parent and name == parent:
+                    if (touch_parent and name == parent) or name in held_may_touch:
                         continue
                     if self.p.getClosestPoints(body, other, 0.0):
                         return f"{name} (the carried part)"
@@ -372,7 +375,7 @@ class Assembly:
                 gc = self._geometry(c.child)
                 z = [(R @ (T_rc[:3, :3] @ corner + T_rc[:3, 3]))[2] for corner in _corners(gc)]
                 hang = max(hang, -min(z))
-        z_root = max(ROOT_MIN_HEIGHT_M, hang + APPROACH_M + HANG_CLEARANCE_M)
+        z_root = max(ROOT_MIN_HEIGHT_M, hang + HANG_CLEARANCE_M)  # it comes in sideways, at its slot's height
         z_bottom = min((R @ corner)[2] for corner in _corners(g))
         h = z_root + z_bottom
         self.fixture_id = self.cell.add_box("fixture", (FIXTURE_SECTION_M, FIXTURE_SECTION_M, h), 0.0, (fx, fy, h / 2.0),
@@ -537,7 +540,8 @@ class Assembly:
         return goals
 
     # ------------------------------------------------------------------ motions: plan, check, run
-    def _plan_moves(self, moves: list[tuple[str, F64]], q0: F64, touch_parent_last: bool = False) -> list[Move]:
+    def _plan_moves(self, moves: list[tuple[str, F64]], q0: F64, touch_parent_last: bool = False,
+                    held_may_touch: tuple[str, ...] = ()) -> list[Move]:
         """Plan ``moves`` (``("line", T)``: straight, IK point by point; ``("joint", T)``:
         ruckig to an elbow-up IK solution) from ``q0``; every trajectory verified and checked
         in the planning scene (raises PlacementError on a collision)."""
@@ -552,7 +556,8 @@ class Assembly:
                 q_goal = self._ik_elbow_up(T, q)
                 wps = np.array([q, q_goal])
                 traj = plan_point_to_point(q, q_goal, self.cell.limits, self.cell.kin)
-            hit = self.scene.first_collision(traj.q, touch_parent=touch_parent_last and i == len(moves) - 1)
+            hit = self.scene.first_collision(traj.q, touch_parent=touch_parent_last and i == len(moves) - 1,
+                                             held_may_touch=held_may_touch)
             if hit:
                 raise PlacementError(f"the robot would touch {hit}")
             out.append(Move(kind, wps, traj))
@@ -585,6 +590,10 @@ class Assembly:
             for via in ([], [("line", near)], [("line", near), ("line", low)], [("line", beside), ("line", beside_low)],
                         [("joint", near)]):
                 options += [head + via + [("joint", over)] + tail, head + via + [("joint", T_target)]]
+        # straight lines: a short hop (the back from its rack beside the seating), or over at the height
+        over = T_target.copy()
+        over[2, 3] = max(T_now[2, 3], T_target[2, 3])
+        options += [[("line", T_target)], [("line", over), ("line", T_target)]]
         errors = []
         for option in options:
             try:
@@ -593,7 +602,8 @@ class Assembly:
                 errors.append(str(error))
         raise PlacementError("no collision-free transfer: " + "; ".join(dict.fromkeys(errors)))
 
-    def _execute(self, moves: list[Move], part: str, phases: str | list[str], touch_parent_last: bool = False) -> None:
+    def _execute(self, moves: list[Move], part: str, phases: str | list[str], touch_parent_last: bool = False,
+                 held_may_touch: tuple[str, ...] = ()) -> None:
         """Run planned moves, each re-planned from the measured joints (and checked again)."""
         names = [phases] * len(moves) if isinstance(phases, str) else phases
         for i, (m, phase) in enumerate(zip(moves, names, strict=True)):
@@ -602,7 +612,8 @@ class Assembly:
                 traj = plan_path(np.array([q_now] + list(m.waypoints[1:])), self.cell.limits, self.cell.kin)
             else:
                 traj = plan_point_to_point(q_now, m.waypoints[-1], self.cell.limits, self.cell.kin)
-            hit = self.scene.first_collision(traj.q, touch_parent=touch_parent_last and i == len(moves) - 1)
+            hit = self.scene.first_collision(traj.q, touch_parent=touch_parent_last and i == len(moves) - 1,
+                                             held_may_touch=held_may_touch)
             if hit:
                 raise PlacementError(f"re-planned from the measured joints, the robot would touch {hit}")
             self._run(traj, part, phase)
@@ -699,7 +710,9 @@ class Assembly:
         T_lift = self.T_world_tcp()
         T_lift[2, 3] += 0.10
         q_now, _ = self.cell.joint_state()
-        self._execute(self._plan_moves([("line", T_lift)], q_now), part, "lift")
+        own_racks = tuple(n for n in self.racks if n.endswith(":" + part))  # it slides up out of its rack
+        self._execute(self._plan_moves([("line", T_lift)], q_now, held_may_touch=own_racks), part, "lift",
+                      held_may_touch=own_racks)
         # choose the goal within the degrees of freedom: the first whose motions plan, verify and are collision-free
         T_parent = self.T_world_root if c.parent == self.plan.root else self.T_world(c.parent)
         R_tool = self.T_world_tcp()[:3, :3]
@@ -714,26 +727,32 @@ class Assembly:
         for _, _, angle, T_pc in goals:
             T_goal_part = T_parent @ T_pc
             T_goal = T_goal_part @ T_part_tcp
-            T_app_part = T_goal_part.copy()
-            T_app_part[:3, 3] += T_goal_part[:3, 1] * APPROACH_M
-            T_app = T_app_part @ T_part_tcp
-            # in from outside the parent's outline: from its side for a hanging child, else from the robot's side
             if hangs:
-                u = T_app_part[:3, 3] - T_parent[:3, 3]
+                # a hanging child comes in sideways at its slot's height, from outside the parent's
+                # outline on its own side (straight from there onto its slot)
+                u = T_goal_part[:3, 3] - T_parent[:3, 3]
                 u[2] = 0.0
                 u /= max(float(np.linalg.norm(u)), 1e-9)
+                T_out = T_goal.copy()
+                T_out[:3, 3] += u * max(APPROACH_M, self._out_offset(T_goal_part, part, c.parent, u))
+                finish = [("line", T_goal)]
             else:
+                # along its own axis from APPROACH_M above, reached from outside the parent's outline
+                # on the robot's side
+                T_app_part = T_goal_part.copy()
+                T_app_part[:3, 3] += T_goal_part[:3, 1] * APPROACH_M
+                T_app = T_app_part @ T_part_tcp
                 u = np.array([-1.0, 0.0, 0.0])
-            T_out = T_app.copy()
-            T_out[:3, 3] += u * self._out_offset(T_app_part, part, c.parent, u)
+                T_out = T_app.copy()
+                T_out[:3, 3] += u * self._out_offset(T_app_part, part, c.parent, u)
+                finish = [("line", T_app), ("line", T_goal)]
             try:
                 q_now, _ = self.cell.joint_state()
-                finish = [("line", T_app), ("line", T_goal)]
                 moves = self._plan_transfer(T_out, q_now, finish, touch_parent_last=True)
             except (MotionError, PlacementError) as error:
                 errors.append(f"{math.degrees(angle):.0f} deg: {error}")
                 continue
-            phases = ["transfer"] * (len(moves) - 2) + ["approach-slot", "insert"]
+            phases = ["transfer"] * (len(moves) - len(finish)) + ["approach-slot", "insert"][-len(finish):]
             self._execute(moves, part, phases, touch_parent_last=True)
             joined, slot = self._join(part, c.parent)
             self._release()
