@@ -153,7 +153,7 @@ class FinalReached(UsesWorld, py_trees.behaviour.Behaviour):
         if not seen.known:
             self.feedback_message = "no: perception has not settled"
             return Status.FAILURE
-        state = seen.state(world.last)
+        state = world.state()
         if state.is_final(self.model) or state.key in self.finals:
             self.feedback_message = "yes"
             return Status.SUCCESS
@@ -184,7 +184,7 @@ class Perceive(UsesWorld, py_trees.behaviour.Behaviour):
         world = self.world
         seen = world.perceive()
         if seen.known:
-            self.snapshot.state = seen.state(world.last)
+            self.snapshot.state = world.state()
             self.snapshot.taken_s = world.sim_time_s
             self.feedback_message = self.snapshot.state.key
             return Status.SUCCESS
@@ -283,7 +283,7 @@ class Teach(UsesWorld, py_trees.behaviour.Behaviour):
                 return Status.FAILURE
             self.feedback_message = "waiting for perception to settle"
             return Status.RUNNING
-        state = seen.state(world.last)
+        state = world.state()
         known = state.key in self.tree.branches
         if self._failed is not None:
             from_state, action, message = self._failed
