@@ -104,6 +104,8 @@ SAFE_HEIGHT_M = 0.55
 #: Margins of the planning scene's obstacle boxes and of the carried part's box [m].
 SCENE_MARGIN_M = 0.01
 HELD_MARGIN_M = 0.005
+#: On its joining move the carried part keeps this gap from bodies other than its parent [m].
+JOIN_GAP_M = 0.003
 
 
 @dataclass(frozen=True)
@@ -281,10 +283,12 @@ class PlanningScene:
                 body, T_tcp_part, parent = self.held
                 T = np.asarray(self.kin.fk(q)) @ T_tcp_part
                 self.p.resetBasePositionAndOrientation(body, T[:3, 3].tolist(), _quat_xyzw(T[:3, :3]))
+                # joining, it keeps JOIN_GAP_M from the other bodies' true boxes instead of the margins
+                limit = JOIN_GAP_M - SCENE_MARGIN_M - HELD_MARGIN_M if touch_parent else 0.0
                 for name, other in self.obstacles.items():
                     if (touch_parent and name == parent) or name in held_may_touch:
                         continue
-                    if self.p.getClosestPoints(body, other, 0.0):
+                    if self.p.getClosestPoints(body, other, limit):
                         return f"{name} (the carried part)"
         return ""
 
@@ -803,9 +807,11 @@ class Assembly:
             except (PlacementError, MotionError) as error:
                 result = PartResult(c.child, "", False, math.inf, math.inf, True, note=str(error))
                 self._release()
-                try:
+                try:  # back home, unless that motion would touch something (then the robot stays)
                     q_now, _ = self.cell.joint_state()
-                    self.cell.execute(plan_point_to_point(q_now, np.array(HOME_Q), self.cell.limits, self.cell.kin))
+                    traj = plan_point_to_point(q_now, np.array(HOME_Q), self.cell.limits, self.cell.kin)
+                    if not self.scene.first_collision(traj.q):
+                        self._run(traj, c.child, "home")
                 except MotionError:
                     pass
             self.result.parts.append(result)

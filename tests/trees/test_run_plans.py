@@ -17,11 +17,7 @@ REPO = Path(__file__).resolve().parents[2]
 @pytest.mark.skipif(reference_file() is None,
                     reason="the 3rdHand data folder (chair_bench_constraints.yaml, meshes) is missing; "
                            "set COBOT_3RDHAND_DATA")
-@pytest.mark.parametrize("name", [
-    pytest.param("chair", marks=pytest.mark.xfail(
-        reason="the last near leg and the back find no reachable, collision-free transfer yet (docs/plans.md)",
-        strict=True)),
-    "bench"])
+@pytest.mark.parametrize("name", ["chair", "bench"])
 def test_cobot_run_plan(name, tmp_path):
     recipe = REPO / "recipes" / f"{name}.yaml"
     done = subprocess.run([sys.executable, "-m", "trees.cli", "run", str(recipe), "--seed", "0", "--out", str(tmp_path)],
