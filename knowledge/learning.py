@@ -447,18 +447,23 @@ def rank(
     state_key: str,
     profile: Profile | None,
     others: Sequence[Profile] = (),
+    remaining: Mapping[str, int] | None = None,
 ) -> list[str]:
     """Order the proposed ``actions`` in ``state_key``: highest Q of this teacher first; among
     equal values (notably the actions this teacher never taught here, all 0), the highest sum
-    of the other teachers' Q-values (their profiles are a prior); then by action id.
+    of the other teachers' Q-values (their profiles are a prior); then, where the model's state
+    space is known, the fewest actions still needed after the action to finish the process
+    (``remaining``: action id -> steps; an action that cannot lead to the end comes last);
+    then by action id.
 
     Duplicates in ``actions`` are dropped; the result is deterministic for any input order.
     """
     own = profile.values(state_key) if profile is not None else {}
     rows = [other.values(state_key) for other in others]
+    togo = remaining or {}
 
-    def key(action: str) -> tuple[float, float, str]:
+    def key(action: str) -> tuple[float, float, float, str]:
         prior = math.fsum(row.get(action, 0.0) for row in rows)
-        return (-own.get(action, 0.0), -prior, action)
+        return (-own.get(action, 0.0), -prior, float(togo.get(action, math.inf)), action)
 
     return sorted(set(actions), key=key)

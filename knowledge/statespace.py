@@ -129,3 +129,31 @@ def explore(model: Model, limit: int = 1_000_000,
             edges.append((i, action.id, j))
     return StateSpace(start, tuple(states), tuple(edges), tuple(sorted(final)), tuple(sorted(dead)),
                       tuple(depth), tuple(parent))
+
+
+def remaining_steps(model: Model, limit: int = 20_000) -> dict[str, int] | None:
+    """For every reachable state key, the fewest actions from it to a final state (states
+    that cannot reach one are absent).  None when the model has more than ``limit`` reachable
+    states (the figure is then not worth its cost).  Cached on the model."""
+    cache_key = f"remaining_steps:{limit}"
+    if cache_key in model._cache:
+        return model._cache[cache_key]  # type: ignore[no-any-return]
+    try:
+        space = explore(model, limit=limit)
+    except RuntimeError:
+        model._cache[cache_key] = None
+        return None
+    preds: dict[int, list[int]] = {}
+    for a, _, b in space.edges:
+        preds.setdefault(b, []).append(a)
+    dist = {i: 0 for i in space.final}
+    queue = deque(space.final)
+    while queue:
+        i = queue.popleft()
+        for j in preds.get(i, ()):
+            if j not in dist:
+                dist[j] = dist[i] + 1
+                queue.append(j)
+    out = {space.states[i].key: d for i, d in dist.items()}
+    model._cache[cache_key] = out
+    return out

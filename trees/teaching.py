@@ -64,7 +64,7 @@ from __future__ import annotations
 
 import os
 import re
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
@@ -85,6 +85,7 @@ from knowledge.proposals import (
 )
 from knowledge.schema import INVALID, Ctx, Field, ListOf, LStr, Name, Number, Record, Text
 from knowledge.state import ProcessState
+from knowledge.statespace import remaining_steps
 from knowledge.yamlio import Mark, YNode, load_file
 
 # ---------------------------------------------------------------------------------------------
@@ -365,7 +366,7 @@ class TeachingSession:
         if self._cache is not None and self._cache[0] == key:
             return self._cache[1]
         actions = self.proposal().by_id()
-        order = rank(actions, key, self._profile, self.others)
+        order = rank(actions, key, self._profile, self.others, self._remaining(actions))
         own = self._profile.values(key)
         greedy = self._profile.greedy(key)
         rows = [o.values(key) for o in self.others]
@@ -383,6 +384,19 @@ class TeachingSession:
         )
         self._cache = (key, options)
         return options
+
+    def _remaining(self, actions: Mapping[str, Action]) -> dict[str, int] | None:
+        """Steps still needed to finish after each action (the model's state space), or None
+        when the state space is too large to explore."""
+        togo = remaining_steps(self.model)
+        if togo is None:
+            return None
+        out = {}
+        for aid, action in actions.items():
+            after = self.engine.apply(self.state, action).key
+            if after in togo:
+                out[aid] = togo[after]
+        return out
 
     def find(self, choice: int | str) -> Option:
         """The option with this menu number (1-based) or action id; :class:`SessionError`

@@ -253,3 +253,14 @@ def test_most_recent_choice_wins_after_any_history(seed: int) -> None:
                     shrink = params.decay ** since[(state, action)]
                     low, high = shrink * params.alpha * params.reward, shrink * params.bound
                     assert low * (1 - 1e-12) <= row[action] <= high * (1 + 1e-12)
+
+
+def test_rank_uses_the_steps_remaining_after_the_q_values() -> None:
+    from knowledge.learning import Profile, rank
+
+    anna = Profile("p", "anna")
+    remaining = {"a": 3, "b": 1, "c": 2}
+    assert rank(["a", "b", "c", "d"], "s", anna, (), remaining) == ["b", "c", "a", "d"]
+    anna.update("s", "a", "s2")  # a taught choice still comes first
+    assert rank(["a", "b", "c", "d"], "s", anna, (), remaining)[0] == "a"
+    assert rank(["c", "b"], "s", None) == ["b", "c"]  # no figures: by id

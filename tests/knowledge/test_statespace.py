@@ -32,3 +32,19 @@ def test_chain_models_reach_their_final_state() -> None:
         space = explore(model)
         assert space.final, f"chain {n}: no final state reachable"
         assert ProcessState.initial(model) == space.states[0]
+
+
+def test_remaining_steps_to_the_final_state() -> None:
+    from knowledge.statespace import remaining_steps
+
+    model = load_model("heater")
+    togo = remaining_steps(model)
+    assert togo is not None
+    start = ProcessState.initial(model)
+    assert togo[start.key] == 3  # the shortest sequence
+    engine = engine_for(model)
+    after = engine.run(["robot:pick_and_insert:heater:base"])
+    assert togo[after.key] == 2
+    finals = [k for k, d in togo.items() if d == 0]
+    assert len(finals) == 48 and all(ProcessState.from_key(k).is_final(model) for k in finals)
+    assert remaining_steps(chain_model(6, 2, seed=1), limit=10) is None  # too large: no figure

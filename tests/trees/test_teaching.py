@@ -17,6 +17,7 @@ from knowledge.policy import load_policy, policy_path, temp_files
 from knowledge.proposals import REASONS, Action, engine_for
 from knowledge.recipe import load_recipe
 from knowledge.state import ProcessState
+from knowledge.statespace import remaining_steps
 from trees.teaching import (
     Choice,
     ExecutionOutcome,
@@ -148,9 +149,15 @@ def test_a_second_variant_coexists_and_the_most_recent_wins(heater: Model, tmp_p
 def test_two_profiles_coexist_and_the_second_is_ranked_by_the_first(heater: Model, tmp_path: Path) -> None:
     first = TeachingSession.open(heater, "anna", tmp_path)
     assert first.others == ()
-    # Without any profile the menu is in id order, and nothing is anybody's pick.
+    # Without any profile the menu puts first what leaves the fewest steps to the end (the
+    # model's state space), then goes by id; nothing is anybody's pick.
     options = first.options()
-    assert [o.action.id for o in options] == sorted(o.action.id for o in options)
+    togo = remaining_steps(heater)
+    assert togo is not None
+    engine = engine_for(heater)
+    left = {o.action.id: togo[engine.apply(first.state, o.action).key] for o in options}
+    assert [o.action.id for o in options] == sorted(left, key=lambda a: (left[a], a))
+    assert options[0].action.id == "robot:pick_and_insert:heater:base" and left[options[0].action.id] == 2
     assert not any(o.own_pick or o.others_pick or o.own_q or o.prior_q for o in options)
     drive(first, TargetTeacher(RECIPE))
     anna_file = policy_path(tmp_path, "heater", "anna")
@@ -472,7 +479,7 @@ def test_benchmark_clicks_and_figures(capsys: pytest.CaptureFixture[str]) -> Non
     assert bench.main([]) == 0
     out = capsys.readouterr().out
     assert "steps 5, clicks 5, ranked first 5 of 5" in out  # a teacher with her own profile
-    assert "clicks = steps in every session: no (7/5, 4/4, 5/5, 5/5)" in out
-    assert "wanted action ranked first once another profile exists: 12 of 14 steps" in out
+    assert "clicks = steps in every session: no (6/5, 4/4, 5/5, 5/5)" in out
+    assert "wanted action ranked first once another profile exists: 13 of 14 steps" in out
     assert bench.main(["--screen", "13"]) == 0
     assert "clicks = steps in every session: yes" in capsys.readouterr().out

@@ -58,7 +58,7 @@ def greedy_rollout(path: Path) -> list[str]:
 
 
 def test_piped_numbers_undo_why_and_quit(monkeypatch, capsys, tmp_path: Path) -> None:
-    commands = "99\nx\n4\n10\nu\n10\nw\n7\n3\n2\nq\n"
+    commands = "99\nx\n4\n1\nu\n1\nw\n7\n1\n1\nq\n"
     status, out, err = run_teach(monkeypatch, capsys, "heater", "--user", "anna", "--policies",
                                  str(tmp_path), "--no-sim", stdin=commands)
     assert status == 0, err
@@ -75,7 +75,7 @@ def test_piped_numbers_undo_why_and_quit(monkeypatch, capsys, tmp_path: Path) ->
     assert "  undone: robot: pick and insert heater -> base\n" in out
     assert "why not:\n" in out and "prerequisite (30):" in out
     assert "  robot+human:handover_and_insert:ring:heater+base: robot's previous action is pick_and_insert" in out
-    assert "4  robot + human  handover and place   ring  fixture" in out
+    assert "5  robot + human  handover and place   ring  fixture" in out
     assert "the process is complete (final state)" in out
     assert out.endswith(
         "taught 5 steps with 7 clicks (6 picks, 1 undo, 0 final marks); the process is complete\n"
@@ -124,7 +124,7 @@ def test_script(monkeypatch, capsys, tmp_path: Path) -> None:
     status, out, _ = run_teach(monkeypatch, capsys, "heater", "--user", "anna", "--policies",
                                str(tmp_path), "--no-sim", "--script", str(script))
     assert status == 0
-    assert "step 2: robot:pick_and_insert:heater:base (rank 10 of 13)\n  done:" in out
+    assert "step 2: robot:pick_and_insert:heater:base (rank 1 of 13)\n  done:" in out
     assert "undo\n  undone: robot: pick and insert heater -> base\n" in out
     assert "taught 2 steps with 4 clicks (3 picks, 1 undo, 0 final marks)" in out
 
