@@ -13,20 +13,19 @@ convex hull, the fixed seating by its triangles) with a mass of volume x
 :data:`DENSITY_KG_M3`; without the meshes, boxes of the meshes' bounding boxes.
 
 Grasps.  The parallel gripper (stroke 100 mm) closes across a leg's section (80 mm chair,
-61 mm bench) and across the back's 30 mm thickness at its top edge; the seating (300 mm)
-is never picked.  A leg is held from the side, the tool horizontal, 50 mm from its free end:
-it is picked standing on its seat end and turned upside down by the wrist on the way, then
-pushed up into its slot from :data:`APPROACH_M` below; the back is held from above and
-lowered onto the seating.  Where a constraint lets the child turn about an axis (the legs
-about their own axis), the goal is chosen among rotations in that range (steps of
-:data:`DOF_STEP_RAD`, nearest to the nominal first): the first whose tool pose keeps the
-gripper and wrist outside the parent's outline and whose whole motion plans and verifies
-wins, as in the study's execution.
+61 mm bench) from above, the leg standing on its seat end, and across the back's 30 mm
+thickness at its side edge nearest the robot; the seating (300 mm) is never picked.  The
+seating lies upside down, so a leg is lowered into its slot from :data:`APPROACH_M` above,
+the tool vertical; the back, which then hangs below the seating, comes in sideways at its
+slot's height from outside the seating's outline.  Where a constraint lets the child turn
+about an axis (the legs about their own axis), the goal is chosen among rotations in that
+range (steps of :data:`DOF_STEP_RAD`, least turn of the tool first): the first whose whole
+motion plans, verifies and is collision-free in the planning scene wins.
 
 The joint.  Convex hulls cannot model pegs and holes, so a child does not collide with its
-parent; when the gripper opens, the joint forms (a fixed constraint to the parent at the
-pose where the child *is*) only if the child is within the tolerance of a reference slot for
-its type, as the study's simulator decided whether a part fell.  A child beyond it is left to
+parent; when the child is at its slot and still held, the joint forms (a fixed constraint to
+the parent at the pose where the child *is*) only if the child is within the tolerance of a
+reference slot for its type, as the study's simulator decided whether a part fell.  A child beyond it is left to
 gravity and falls.  After the last step the cell settles for :data:`SETTLE_S` and every
 child's pose is measured in the seating's frame: position error [mm] against the nearest
 reference slot of its type and orientation error [deg] as the angle between the y axes (the
