@@ -220,11 +220,32 @@ class SimWorld:
         now = self.sim_time_s
         if self._seen is not None and self._seen[0] == now:
             return self._seen[1]
-        obs = observe_cell(self.cell, holders=[self.human.holding])
+        obs = observe_cell(self.cell, holders=[self._human_members, self._robot_members])
         state = self.perception.perceive(obs)
         seen = Perceived(tuple(state.objects), state.known, tuple(state.reasons))
         self._seen = (now, seen)
         return seen
+
+    def _human_members(self) -> dict[str, str]:
+        """Every body in the human's hands, with the bodies joined to it (a compound taken by
+        one of its parts is held as a whole): {body: agent}."""
+        out: dict[str, str] = {}
+        for body, agent in self.human.holding().items():
+            out.update({m: agent for m in self._group(body)})
+        return out
+
+    def _robot_members(self) -> dict[str, str]:
+        """The bodies joined to the one in the gripper (the cell reports that one itself)."""
+        gripped = self.cell.held_part
+        if gripped is None:
+            return {}
+        robot = self.robot_agents[0] if self.robot_agents else "robot"
+        return {m: robot for m in self._group(gripped) if m != gripped}
+
+    def _group(self, body: str) -> list[str]:
+        """The bodies joined with ``body`` (its compound), itself included."""
+        root = self.parts.root(body)
+        return [m for m in self.cell.part_ids if self.parts.root(m) == root]
 
     def state(self) -> ProcessState:
         """The perceived state.  When the objects changed in a way no recorded action

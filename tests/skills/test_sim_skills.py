@@ -108,3 +108,23 @@ def test_a_human_deviation_fails_a_guard(kind: str) -> None:
         failed = [n for n in tree.iterate() if n.status == Status.FAILURE and n is not tree][0]
         assert failed.feedback_message.startswith(("hold: ring on table", "post: ring held by human"))
         assert py_trees.display.unicode_tree(tree)
+
+
+@pytest.mark.parametrize(("prefix", "actions"), [
+    (["human:pick_and_hold:base", "robot:pick_and_hold:heater"], None),  # every proposal
+    (["human:pick_and_place:base:fixture", "robot:pick_and_insert:heater:base"],
+     ["robot:pick_and_hold:heater+base", "human:pick_and_insert:ring:heater+base"]),
+])
+def test_proposed_actions_succeed_in_the_simulator_as_predicted(prefix: list[str], actions: list[str] | None) -> None:
+    """Soundness: an action the engine proposes succeeds in the cell and ends where the engine
+    says (tools/check_soundness.py runs this over every proposal along random walks)."""
+    state = ENGINE.run(prefix)
+    ids = actions or [a.id for a in ENGINE.propose(state).actions]
+    assert set(ids) <= {a.id for a in ENGINE.propose(state).actions}
+    for aid in ids:
+        with SimWorld(MODEL, seed=0) as world:
+            run_actions(world, prefix)
+            start = world.state()
+            outcome = WorldExecutor(world, timeout_s=200.0).execute(start, ENGINE.action(start, aid))
+            assert outcome.ok, f"{aid}: {outcome.message}"
+            assert outcome.state == ENGINE.apply(start, ENGINE.action(start, aid)), aid
