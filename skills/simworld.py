@@ -533,6 +533,12 @@ class SimWorld:
             hand = next(iter(self.human.held), "right")
             h.command = Drop(hand)
             h.commands.append(Retreat(hand))
+        elif step.do == "hold" and step.part is not None and self.human.held:
+            # Holding a part means keeping it close to the body, out of the robot's way
+            # (a part held over the table would stop the robot working beside it).
+            held = [hand for hand, p in self.human.held.items()
+                    if self.cell.part_types[p].name in self.model.components(step.part)]
+            h.command = Retreat(held[0]) if held else None
         elif step.do in ("hold", "idle", "move_to"):
             h.command = None
         else:
