@@ -253,13 +253,7 @@ class Engine:
                 if step.part == "part":
                     return sorted(m.combine)
                 return sorted((onto, ins) for ins, onto in m.combine)
-        if cls.target is None:
-            targets: Sequence[str | None] = (None,)
-        elif cls.target.kind == "location":
-            targets = m.surfaces
-        else:
-            targets = m.objects
-        return [(p, t) for p in m.objects for t in targets]
+        return self._all_pairs(cls)
 
     def _all_pairs(self, cls: CompositeAction) -> list[tuple[str, str | None]]:
         m = self.model

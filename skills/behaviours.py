@@ -169,18 +169,26 @@ class StepSkill(UsesWorld, py_trees.behaviour.Behaviour):
             raise _Unknown("; ".join(seen.reasons) or "perception reports an unknown state")
         return None
 
+    def _guard(self, phase: str, conditions: tuple[Condition, ...]) -> Status | None:
+        """Check settled-state conditions: RUNNING while perception settles, FAILURE naming
+        the first false condition, None when all hold."""
+        objects = self._settled()
+        if objects is None:
+            self.feedback_message = "waiting for perception to settle"
+            return Status.RUNNING
+        failed = _fails(conditions, objects)
+        if failed is not None:
+            self.feedback_message = f"{phase}: {failed.question} no"
+            return Status.FAILURE
+        return None
+
     def update(self) -> Status:
         world = self.world
         try:
             if self._phase == "pre":
-                objects = self._settled()
-                if objects is None:
-                    self.feedback_message = "waiting for perception to settle"
-                    return Status.RUNNING
-                failed = _fails(self.spec.pre, objects)
-                if failed is not None:
-                    self.feedback_message = f"pre: {failed.question} no"
-                    return Status.FAILURE
+                verdict = self._guard("pre", self.spec.pre)
+                if verdict is not None:
+                    return verdict
                 self.job = world.start(self.spec)
                 self._phase = "run"
                 self.feedback_message = "started"
@@ -201,14 +209,9 @@ class StepSkill(UsesWorld, py_trees.behaviour.Behaviour):
                     self.feedback_message = f"{self.job.status}: {self.job.message}"
                     return Status.FAILURE
                 self._phase = "post"
-            objects = self._settled()
-            if objects is None:
-                self.feedback_message = "waiting for perception to settle"
-                return Status.RUNNING
-            failed = _fails(self.spec.post, objects)
-            if failed is not None:
-                self.feedback_message = f"post: {failed.question} no"
-                return Status.FAILURE
+            verdict = self._guard("post", self.spec.post)
+            if verdict is not None:
+                return verdict
             self.feedback_message = "done"
             return Status.SUCCESS
         except _Unknown as unknown:

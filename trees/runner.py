@@ -35,32 +35,26 @@ from typing import Any, TextIO
 import py_trees
 from py_trees.common import Status
 
-from knowledge.errors import Diagnostic, InputError
+from knowledge.errors import InputError
 from knowledge.learning import Profile
 from knowledge.model import Model
 from knowledge.policy import PolicyStore
 from knowledge.proposals import Action, Engine, InfeasibleAction, engine_for
-from knowledge.schema import INVALID, Ctx
 from knowledge.state import ProcessState
-from knowledge.yamlio import load_file
 from skills.behaviours import PrerequisiteGuard, RecordAction
 from skills.execution import WorldExecutor, failure_message
 from skills.spec import StepSpec
 from skills.world import FAILED, Job, Perceived, SymbolicWorld, World
 from trees.compiler import ACTION_LIMIT_S, Deviation, PolicyTree, Resolution
 from trees.teaching import (
-    SCRIPT_KIND,
-    SCRIPT_SCHEMA,
-    SCRIPT_VERSION,
     Choice,
-    ScriptChoice,
     ScriptTeacher,
     SessionError,
     StepResult,
     Teacher,
     TeacherScript,
-    TeacherScriptError,
     TeachingSession,
+    load_script,
 )
 
 #: Default sim-time limit of a run [s].
@@ -308,38 +302,11 @@ class ObservedWorld:
 
 
 def load_deviation_script(path: str | os.PathLike[str], model: Model) -> TeacherScript:
-    """A teacher script (``kind: teacher-script``, see ``docs/teaching.md``) for deviations.
-
-    Checked for its format and model, but not played from the initial state as
-    :func:`trees.teaching.load_script` does: its choices are made where deviations happen, and
-    each is checked against the proposals when it is made.  Raises :class:`TeacherScriptError`.
-    """
-    root, diagnostics, display = load_file(path)
-    if root is None:
-        raise TeacherScriptError(diagnostics)
-    ctx = Ctx(display, list(diagnostics))
-    doc = SCRIPT_SCHEMA.check(root, "", ctx)
-    if doc is INVALID or ctx.diagnostics:
-        raise TeacherScriptError(sorted(ctx.diagnostics, key=lambda d: (d.line, d.column)) or
-                                 [Diagnostic(display, 0, 0, "bad-value", "not a teacher script")])
-    if doc["kind"] != SCRIPT_KIND:
-        raise TeacherScriptError([Diagnostic(display, doc["kind"].mark.line, doc["kind"].mark.column,
-                                             "wrong-kind", f"this is a '{doc['kind']}' file, not a "
-                                             f"teacher script (kind: {SCRIPT_KIND})", "kind")])
-    if doc["version"] != SCRIPT_VERSION:
-        raise TeacherScriptError([Diagnostic(display, 0, 0, "bad-version",
-                                             f"format version {doc['version']} is not supported; "
-                                             f"this program reads version {SCRIPT_VERSION}", "version")])
-    if "model" in doc and doc["model"] != model.name:
-        raise TeacherScriptError([Diagnostic(display, doc["model"].mark.line, doc["model"].mark.column,
-                                             "mismatch", f"this script is for model '{doc['model']}', "
-                                             f"not '{model.name}'", "model")])
-    choices = []
-    for item in doc["choices"]:
-        text = str(item)
-        choice = Choice(text) if text in ("undo", "final", "quit") else Choice("pick", text)
-        choices.append(ScriptChoice(choice, item.mark))
-    return TeacherScript(display, doc.get("title", ""), tuple(choices))
+    """A teacher script (``kind: teacher-script``, see ``docs/teaching.md``) for deviations:
+    checked for its format and model, but not played from the initial state (its choices are
+    made where deviations happen, each checked against the proposals then).  Raises
+    :class:`TeacherScriptError`."""
+    return load_script(path, model, play=False)
 
 
 class ShortestPathTeacher:

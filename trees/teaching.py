@@ -722,10 +722,11 @@ class TeacherScriptError(InputError):
     kind = "teacher-script"
 
 
-def load_script(path: str | os.PathLike[str], model: Model) -> TeacherScript:
-    """Load a teacher script for ``model`` and check it: the format, then a symbolic play
-    from the initial state (every action id must be proposed where it is chosen; nothing may
-    follow ``quit``).  Raises :class:`TeacherScriptError`."""
+def load_script(path: str | os.PathLike[str], model: Model, play: bool = True) -> TeacherScript:
+    """Load a teacher script for ``model`` and check it: the format, then (with ``play``) a
+    symbolic play from the initial state (every action id must be proposed where it is
+    chosen; nothing may follow ``quit``).  A script for deviations is not played: its choices
+    are made where the deviations happen.  Raises :class:`TeacherScriptError`."""
     root, diagnostics, display = load_file(path)
     if root is None:
         raise TeacherScriptError(diagnostics)
@@ -753,7 +754,8 @@ def load_script(path: str | os.PathLike[str], model: Model) -> TeacherScript:
         choice = Choice(str(text)) if text in COMMANDS else Choice("pick", str(text))
         choices.append(ScriptChoice(choice, text.mark))
     script = TeacherScript(display, doc.get("title", ""), tuple(choices))
-    _dry_run(script, model, ctx)
+    if play:
+        _dry_run(script, model, ctx)
     return script
 
 
