@@ -161,6 +161,7 @@ class SpeedSeparationMonitor:
         self.human_in_zone = False
         self.scale = 1.0
         self.mode = "free"
+        self.allowed_speed = SPEED_PLANNING_FRACTION * self.params.tool_speed_limit
         self._report = SafetyReport()
         self._last_t: float | None = None
         sp0 = protective_separation_distance(0.0, self.params)
@@ -271,6 +272,8 @@ class SpeedSeparationMonitor:
         else:
             mode = "free"
         self.separation, self.scale, self.mode = sep, scale, mode
+        #: The tool speed [m/s] allowed at the last call.
+        self.allowed_speed = allowed
         self.human_in_zone = in_zone
         self._account(t, robot, sep, in_zone, started_stop)
         if self.record:

@@ -123,11 +123,21 @@ def test_the_summary_of_a_sweep_folder(tmp_path: Path) -> None:
     text = summary_text(summary)
     assert "2/4 = 50.0 %, 95 % Wilson score interval 15.0-85.0 %" in text
     assert "time per safety mode: absent" in text and "1 of 1 trajectories" in text
-    # a log that carries safety records: time per mode and violations are summed
-    _episode(sweep, 4, "final", [{"event": "safety", "t": 5.0, "modes": {"reduced": 2.5, "free": 1.0},
-                                  "violations": 0}], [], 12.0)
+    # trajectory records that carry a monitor's summary: time per mode and violations are summed
+    _episode(sweep, 4, "final", [
+        {"event": "trajectory", "t": 5.0, "action": "robot:a", "safety": {
+            "monitor": "tool-point", "time_s": {"free": 1.0, "reduced": 2.5}, "violations": 0,
+            "max_speed_ratio": 0.5}},
+        {"event": "trajectory", "t": 7.0, "action": "robot:b", "safety": {
+            "monitor": "tool-point", "time_s": {"free": 0.5, "reduced": 0.0}, "violations": 3,
+            "max_speed_ratio": 2.25}}], [], 12.0)
     safety = summarize(sweep)["safety"]
-    assert (safety["mode_s"], safety["violations"]) == ({"free": 1.0, "reduced": 2.5}, 0)
+    assert (safety["mode_s"], safety["violations"]) == ({"free": 1.5, "reduced": 2.5}, 3)
+    assert (safety["records"], safety["violating_trajectories"], safety["max_speed_ratio"]) == (2, 1, 2.25)
+    assert safety["worst_speed_ratio"] == {"seed": "4", "t": 7.0, "action": "robot:b", "max_speed_ratio": 2.25}
+    text = summary_text(summarize(sweep))
+    assert "free 1.5 (37.5 %), reduced 2.5 (62.5 %)" in text
+    assert "3 in 1 of 2 trajectories; largest speed / allowed 2.250 (seed 4, robot:b)" in text
     png = write_picture(summarize(sweep), tmp_path / "summary.png")
     assert png.read_bytes()[:4] == b"\x89PNG"
     # every episode final: the interval's upper end is 1 (and the picture still draws)

@@ -70,8 +70,12 @@ def summarize(sweep: SweepDir, keys: Iterable[str] | None = None) -> dict[str, A
     failed_actions: Counter[tuple[str, str]] = Counter()
     not_run: list[dict[str, Any]] = []
     modes: dict[str, float] = defaultdict(float)
+    monitors: Counter[str] = Counter()
     safety_records = 0
     safety_violations = 0
+    violating_trajectories = 0
+    max_speed_ratio = 0.0
+    worst_ratio: dict[str, Any] | None = None
     limit_violations: list[dict[str, Any]] = []
     separations: list[float] = []
     trajectories = 0
@@ -120,13 +124,22 @@ def summarize(sweep: SweepDir, keys: Iterable[str] | None = None) -> dict[str, A
                 if over:
                     limit_violations.append({"seed": key, "t": r["t"], "action": r.get("action"),
                                              **{name: r[name] for name in over}})
-            elif event == "safety":
-                safety_records += 1
-                for mode, seconds in (r.get("modes") or {}).items():
-                    if isinstance(seconds, int | float):
-                        modes[str(mode)] += float(seconds)
-                if isinstance(r.get("violations"), int):
-                    safety_violations += r["violations"]
+                safety = r.get("safety")
+                if isinstance(safety, dict):
+                    safety_records += 1
+                    monitors[str(safety.get("monitor", "whole-body"))] += 1
+                    for mode, seconds in (safety.get("time_s") or {}).items():
+                        if isinstance(seconds, int | float):
+                            modes[str(mode)] += float(seconds)
+                    count = safety.get("violations")
+                    if isinstance(count, int) and count > 0:
+                        safety_violations += count
+                        violating_trajectories += 1
+                    ratio = safety.get("max_speed_ratio")
+                    if isinstance(ratio, int | float) and ratio > max_speed_ratio:
+                        max_speed_ratio = float(ratio)
+                        worst_ratio = {"seed": key, "t": r["t"], "action": r.get("action"),
+                                       "max_speed_ratio": float(ratio)}
     n = len(keys)
     successes = status.get("final", 0)
     low, high = wilson_interval(successes, n)
@@ -139,8 +152,12 @@ def summarize(sweep: SweepDir, keys: Iterable[str] | None = None) -> dict[str, A
         "cycle_values_s": [round(c, 3) for c in cycles],
         "cycle_split_median_s": {name: round(float(np.median(v)), 3) for name, v in sorted(splits.items())},
         "safety": {
-            "mode_s": ({m: round(s, 3) for m, s in sorted(modes.items())} if safety_records else None),
+            "mode_s": ({m: round(s, 3) for m, s in modes.items()} if safety_records else None),
+            "monitors": dict(sorted(monitors.items())),
             "violations": safety_violations if safety_records else None,
+            "violating_trajectories": violating_trajectories if safety_records else None,
+            "max_speed_ratio": round(max_speed_ratio, 6) if safety_records else None,
+            "worst_speed_ratio": worst_ratio,
             "records": safety_records,
             "limit_violations": len(limit_violations),
             "limit_violation_list": limit_violations[:50],
@@ -183,10 +200,18 @@ def summary_text(summary: Mapping[str, Any], *, max_rows: int = 15) -> str:
         lines.append("cycle time: no successful episode")
     safety = summary["safety"]
     if safety["mode_s"] is None:
-        lines.append("time per safety mode: absent (the episodes' logs carry no safety record)")
+        lines.append("time per safety mode: absent (the episodes' trajectory records carry no safety summary)")
     else:
-        lines.append("time per safety mode [s]: " + ", ".join(f"{m} {v:.1f}" for m, v in safety["mode_s"].items()))
-        lines.append(f"safety violations: {safety['violations']}")
+        total = sum(safety["mode_s"].values())
+        lines.append("time per safety mode of the robot's motions [s] (monitor: "
+                     + ", ".join(f"{m} {n} trajectories" for m, n in safety["monitors"].items()) + "):")
+        lines.append("  " + ", ".join(f"{m} {v:.1f} ({100 * v / total:.1f} %)" if total else f"{m} {v:.1f}"
+                                      for m, v in safety["mode_s"].items()))
+        worst = safety["worst_speed_ratio"]
+        lines.append(f"safety violations (control periods above the allowed speed or contact force): "
+                     f"{safety['violations']} in {safety['violating_trajectories']} of {safety['records']} "
+                     f"trajectories; largest speed / allowed {safety['max_speed_ratio']:.3f}"
+                     + (f" (seed {worst['seed']}, {worst['action']})" if worst else ""))
     sep = safety["min_separation_m"]
     lines.append(f"trajectory limit violations (peak velocity or acceleration ratio above 1): "
                  f"{safety['limit_violations']} of {safety['trajectories']} trajectories"
