@@ -38,7 +38,7 @@ import py_trees
 from py_trees.common import Status
 
 from knowledge.errors import Diagnostic, InputError, did_you_mean, one_of
-from knowledge.model import Model
+from knowledge.model import SELF_ROLE, Model
 from knowledge.proposals import Action
 from knowledge.state import ProcessState
 from skills.spec import Condition, Prerequisite, SkillSpec, StepSpec, describe_skill
@@ -248,7 +248,7 @@ class PrerequisiteGuard(UsesWorld, py_trees.behaviour.Behaviour):
         return "Condition"
 
     def dump_attributes(self) -> dict[str, str]:
-        return {"action": self.prerequisite.action, "agents": ";".join(a for _, a in self.prerequisite.roles)}
+        return {"action": self.prerequisite.action, **role_ports(self.prerequisite.roles)}
 
     def update(self) -> Status:
         last = self.world.last
@@ -271,25 +271,65 @@ class RecordAction(UsesWorld, py_trees.behaviour.Behaviour):
         return "Action"
 
     def dump_attributes(self) -> dict[str, str]:
-        return {"action": self.action.id}
+        return {"action": self.action.name, **skill_ports(self.action)}
 
     def update(self) -> Status:
         self.world.record(self.action)
         return Status.SUCCESS
 
 
-def skill_tree(model: Model, state: ProcessState, action: Action) -> py_trees.composites.Sequence:
+def role_ports(roles: tuple[tuple[str, str], ...]) -> dict[str, str]:
+    """The agents of an action by role, as dump ports (a basic action's role ``self`` is
+    ``agent``, as on the atomic skills)."""
+    return {("agent" if role == SELF_ROLE else role): agent for role, agent in roles}
+
+
+def skill_ports(action: Action) -> dict[str, str]:
+    """The parameters of a bound action as the ports of its skill's node type: its agents by
+    role, ``part``, ``target`` and, where the action names them, the surfaces they are taken
+    from (``part_source``, ``target_source``)."""
+    out = role_ports(action.roles)
+    for key in ("part", "target", "part_source", "target_source"):
+        value = getattr(action, key)
+        if value is not None:
+            out.setdefault(key, value)
+    return out
+
+
+class SkillSequence(py_trees.composites.Sequence):
+    """The subtree of a basic or collaborative skill (a Sequence with memory: the
+    prerequisites, the atomic steps, the record).  In the dumps it is one node type per action
+    class (``PickAndInsert``, ``HandoverAndInsert``), its parameters as ports."""
+
+    @property
+    def skill_action(self) -> Action | None:
+        for child in reversed(self.children):
+            if isinstance(child, RecordAction):
+                return child.action
+        return None
+
+    def dump_type(self) -> str:
+        action = self.skill_action
+        name = action.name if action is not None else self.name
+        return "".join(word.capitalize() for word in name.split("_"))
+
+    def dump_attributes(self) -> dict[str, str]:
+        action = self.skill_action
+        return skill_ports(action) if action is not None else {}
+
+
+def skill_tree(model: Model, state: ProcessState, action: Action) -> SkillSequence:
     """The subtree of a basic or collaborative action run from ``state`` (see the module
     docstring for its shape)."""
     spec = describe_skill(model, state, action)
     return skill_tree_of(spec)
 
 
-def skill_tree_of(spec: SkillSpec) -> py_trees.composites.Sequence:
+def skill_tree_of(spec: SkillSpec) -> SkillSequence:
     children: list[py_trees.behaviour.Behaviour] = [PrerequisiteGuard(spec.prerequisite)]
     children.extend(StepSkill(step) for step in spec.steps)
     children.append(RecordAction(spec.action))
-    root = py_trees.composites.Sequence(spec.action.id, memory=True, children=children)
+    root = SkillSequence(spec.action.id, memory=True, children=children)
     return root
 
 

@@ -27,7 +27,7 @@ from knowledge.independence import Footprint, action_footprint, step_footprints
 from knowledge.model import Model
 from knowledge.proposals import Action, engine_for
 from knowledge.state import ProcessState
-from skills.behaviours import PrerequisiteGuard, RecordAction, StepSkill
+from skills.behaviours import PrerequisiteGuard, RecordAction, SkillSequence, StepSkill
 from skills.spec import SkillSpec, StepSpec, describe_skill
 
 PENDING = "pending"
@@ -109,7 +109,7 @@ def _wait_or_fail(node: py_trees.behaviour.Behaviour, blockers: list[Entry]) -> 
     return None
 
 
-class ScheduledAction(py_trees.composites.Sequence):
+class ScheduledAction(SkillSequence):
     """The skill subtree of one action in a concurrent tree (a Sequence with memory): it keeps
     its schedule entry's status.  With ``entry`` None (a policy branch) a new entry is added to
     the schedule each time the action starts, and ``schedule.projected`` becomes the state the

@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import pytest
+from PIL import Image
 
 import trees.cli as cli
 from trees.dumps import check_btcpp_xml
@@ -65,9 +66,23 @@ def test_run_and_compile_commands(tmp_path: Path, capsys: pytest.CaptureFixture[
     assert printed[0].startswith("heater policy of demo: 10 branches")
     names = ("tree-detail.svg", "tree.dot", "tree-full.svg", "tree.json", "tree.svg", "tree.txt", "tree.xml")
     assert printed[1:] == [str(tmp_path / "c" / name) for name in names]
+    # --detail names a branch by number, state key or action id; an unknown one lists them all.
+    assert cli.main(["compile", str(policy), "--out", str(tmp_path / "c"), "--detail", "robot:mount"]) == 2
+    error = capsys.readouterr().err
+    assert error.startswith("--detail: unknown-branch: 'robot:mount' is no branch number, state key or action id")
+    assert "  10: " in error and "Traceback" not in error
+    assert cli.main(["compile", str(policy), "--out", str(tmp_path / "c"), "--detail",
+                     "robot+human:handover_and_insert:ring:heater+base"]) == 0
+    detail = (tmp_path / "c" / "tree-detail.svg").read_text()
+    assert "handover and insert ring" in detail and "skill HandoverAndInsert" in detail
     code = cli.main(["run", str(policy), "--symbolic", "--deviate", "unknown-state",
-                     "--teacher", "shortest-path", "--out", str(tmp_path / "r")])
+                     "--teacher", "shortest-path", "--out", str(tmp_path / "r"), "--detail", "3"])
     assert code == 0
+    # The tree as it ran, as PNG too, each picture within a 1920 x 1080 screen.
+    for name in ("tree-run.png", "tree-run-detail.png"):
+        with Image.open(tmp_path / "r" / name) as picture:
+            assert picture.width <= 1920 and picture.height <= 1080, (name, picture.size)
+    assert "branch 3 of 11" in (tmp_path / "r" / "tree-run-detail.svg").read_text()
     assert policy.read_bytes() == before  # learning goes to the copy in --out
     assert (tmp_path / "r" / "heater.demo.policy.yaml").read_bytes() != before
     # Without a teacher (no terminal in tests) the deviation ends the run: exit 1.

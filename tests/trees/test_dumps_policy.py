@@ -196,7 +196,16 @@ def test_the_xml_is_a_skill_library_that_btcpp_ticks_with_its_ports() -> None:
     model = xml[xml.index("<TreeNodesModel>"):]
     ids = re.findall(r'<(?:Action|Condition|Decorator) ID="([^"]+)"', model)
     assert {"Pick", "Place", "Insert", "Hold", "Release", "Receive", "MoveTo", "StateIs", "Perceive", "Teach"} <= set(ids)
+    # One subtree per composite skill class of the policy, however many parts it acts on.
+    skills = sorted({a.split(":")[1] for a in tree.actions.values()})
+    assert re.findall(r'<SubTree ID="([^"]+)">', model) == sorted(
+        "".join(w.capitalize() for w in s.split("_")) for s in skills)
     assert not any("heater" in i or "ring" in i for i in ids)  # no type per parameter combination
+    document = ET.fromstring(xml)
+    calls = [e for e in document.iter("SubTree") if e.get("name", "").startswith("robot+human:handover_and_insert")]
+    assert [dict(e.attrib) for e in calls] == [{
+        "ID": "HandoverAndInsert", "name": "robot+human:handover_and_insert:ring:heater+base", "giver": "robot",
+        "taker": "human", "part": "ring", "target": "heater+base", "target_source": "fixture"}]
     first = policy_view(tree).branches[0]  # type: ignore[union-attr]
 
     def leaf(node_id: str, name: str) -> str:
@@ -208,8 +217,44 @@ def test_the_xml_is_a_skill_library_that_btcpp_ticks_with_its_ports() -> None:
 
     run = load_btcpp_tree(xml, leaf)
     run.tick()
-    # BehaviorTree.CPP carried the file's port values to the skill nodes of the first branch.
-    assert run.ports["human pick base"] == {"agent": "human", "part": "base"}
-    assert run.ports["human place base at fixture"] == {"agent": "human", "at": "fixture", "part": "base"}
+    # BehaviorTree.CPP carried the subtree call's port values to the atomic skills in its body.
+    call = first.action  # human:pick_and_place:base:fixture
+    assert run.ports[f"{call}/agent pick part"] == {"agent": "human", "part": "base"}
+    assert run.ports[f"{call}/agent place part at target"] == {"agent": "human", "at": "fixture", "part": "base"}
     assert run.ports["within 60 s"] == {"limit_s": "60.0"}
-    assert "human pick base" in run.ticked and "human place base at fixture" in run.ticked
+    assert f"{call}/agent pick part" in run.ticked and f"{call}/agent place part at target" in run.ticked
+
+
+IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+@pytest.mark.parametrize("name", ["compiled", "run", "generated30"])
+def test_the_xml_declares_every_node_type_it_uses_with_valid_ports(name: str) -> None:
+    """What Groot2's loader needs of a BT.CPP v4 file: every node type that is not built in is
+    declared in TreeNodesModel with its ports, every attribute is a declared port with a valid
+    name, every SubTree call names a tree of the file, the main tree exists."""
+    from trees.dumps.btcpp import BTCPP_BUILTINS
+
+    document = ET.fromstring((GOLDEN / f"policy_{name}.xml").read_bytes())
+    assert document.get("BTCPP_format") == "4"
+    trees = {t.get("ID"): t for t in document.findall("BehaviorTree")}
+    assert document.get("main_tree_to_execute") in trees
+    declared = {e.get("ID"): (e.tag, {p.get("name") for p in e}) for e in document.find("TreeNodesModel")}
+    assert all(IDENTIFIER.match(i or "") and all(IDENTIFIER.match(p or "") for p in ports)
+               for i, (_, ports) in declared.items())
+    used = set()
+    for tree in trees.values():
+        for element in tree.iter():
+            if element is tree:
+                continue
+            if element.tag == "SubTree":
+                node_id = element.get("ID")
+                assert node_id in trees and declared[node_id][0] == "SubTree"
+            elif element.tag in BTCPP_BUILTINS:
+                continue
+            else:
+                node_id = element.tag
+                assert declared[node_id][0] in ("Action", "Condition", "Decorator")
+            used.add(node_id)
+            assert set(element.keys()) - {"ID", "name"} <= declared[node_id][1], element.attrib
+    assert used == set(declared)  # nothing declared that is not used

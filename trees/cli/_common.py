@@ -107,6 +107,22 @@ def out_folder(path: str, option: str = "--out") -> Path:
     return folder
 
 
+DETAIL_HELP = ("the branch the detail view (STEM-detail.svg) shows: its number in process order, "
+               "its state key or its action id (default: the branch spliced in by teaching, else "
+               "the first that failed, else 1)")
+
+
+def detail_branch(tree: Any, detail: str | None, run: Any = None) -> int | None:
+    """``--detail``: the tree's branch for the detail view, or exit 2 listing its branches."""
+    from knowledge.errors import Diagnostic, UsageError
+    from trees.dumps import BranchChoiceError, check_detail
+
+    try:
+        return check_detail(tree, detail, run)
+    except BranchChoiceError as error:
+        raise UsageError([Diagnostic("--detail", 0, 0, "unknown-branch", str(error))]) from None
+
+
 def file_stem(text: str) -> str:
     """A file name stem: a plain name, no folder (``../x`` is refused)."""
     import argparse

@@ -8,7 +8,14 @@ import sys
 
 from knowledge.model import Model
 from knowledge.policy import load_policy
-from trees.cli._common import file_stem, get_model, out_folder, positive_float
+from trees.cli._common import (
+    DETAIL_HELP,
+    detail_branch,
+    file_stem,
+    get_model,
+    out_folder,
+    positive_float,
+)
 from trees.compiler import ACTION_LIMIT_S, compile_policy
 from trees.dumps import check_btcpp_xml, write_dumps
 
@@ -29,6 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="the model (default: the embedded model named by the policy's process)")
     p.add_argument("--stem", metavar="NAME", type=file_stem, default="tree", help="file name stem (default: tree)")
     p.add_argument("--png", action="store_true", help="also draw a PNG")
+    p.add_argument("--detail", metavar="BRANCH", help=DETAIL_HELP)
     p.add_argument("--patience", type=positive_float, default=ACTION_LIMIT_S, metavar="S",
                    help=f"sim-time limit of one action [s] (default {ACTION_LIMIT_S:g})")
     p.add_argument("--dispatch", choices=("concurrent", "sequential"), default="concurrent",
@@ -46,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     model = policy_model(profile.process, args.model)
     tree = compile_policy(model, profile, action_limit_s=args.patience,
                           concurrent=args.dispatch == "concurrent")
-    paths = write_dumps(tree, args.out, args.stem, png=args.png)
+    paths = write_dumps(tree, args.out, args.stem, png=args.png, detail=detail_branch(tree, args.detail))
     check = check_btcpp_xml(paths["xml"])
     print(f"{tree.name}: {len(tree.branches)} branches (states the policy knows), "
           f"{sum(1 for _ in tree.iterate())} nodes; BehaviorTree.CPP loads the XML "

@@ -25,7 +25,7 @@ from knowledge.errors import Diagnostic, UsageError
 from knowledge.model import load_model
 from knowledge.policy import PolicyStore, load_policy, policy_path
 from trees import runner
-from trees.cli._common import check_display, out_folder, seed
+from trees.cli._common import DETAIL_HELP, check_display, detail_branch, out_folder, seed
 from trees.cli.run import execute, make_world
 from trees.compiler import compile_policy
 from trees.dumps import check_btcpp_xml, write_dumps
@@ -71,6 +71,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--dispatch", choices=("concurrent", "sequential"), default="concurrent",
                    help="one lane per agent (default) or one action at a time")
     p.add_argument("--gui", action="store_true", help="show the simulated cell in a window")
+    p.add_argument("--detail", metavar="BRANCH", help=DETAIL_HELP.replace("STEM", "tree"))
     p.set_defaults(func=run)
 
 
@@ -108,7 +109,8 @@ def run(args: argparse.Namespace) -> int:
     concurrent = getattr(args, "dispatch", "concurrent") == "concurrent"
     tree = compile_policy(model, profile, concurrent=concurrent)
     branches = len(tree.branches)
-    dumps = write_dumps(tree, out, "tree", png=True)
+    detail = getattr(args, "detail", None)
+    dumps = write_dumps(tree, out, "tree", png=True, detail=detail_branch(tree, detail))
     check = check_btcpp_xml(dumps["xml"])
     print(f"    {len(tree.branches)} branches, {sum(1 for _ in tree.iterate())} nodes; "
           f"BehaviorTree.CPP loads {dumps['xml'].name} ({check.nodes} nodes)")
@@ -120,7 +122,8 @@ def run(args: argparse.Namespace) -> int:
     result = execute(tree, model, out, world=world, world_name=world_name, store=store,
                      teacher=runner.ShortestPathTeacher(), limit_s=runner.TIME_LIMIT_S,
                      header={"seed": args.seed, "deviations": [args.deviate], "input": path.name,
-                             "dispatch": "concurrent" if concurrent else "sequential"})
+                             "dispatch": "concurrent" if concurrent else "sequential"},
+                     detail=detail)
 
     print("4/4 compiling the policy as learned during the run", flush=True)
     learned = compile_policy(model, load_policy(path), concurrent=concurrent)

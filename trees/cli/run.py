@@ -26,9 +26,18 @@ from knowledge.recipe import load_recipe
 from knowledge.yamlio import load_file
 from skills.world import World
 from trees import runner
-from trees.cli._common import check_display, get_model, input_file, out_folder, positive_float, seed
+from trees.cli._common import (
+    DETAIL_HELP,
+    check_display,
+    detail_branch,
+    get_model,
+    input_file,
+    out_folder,
+    positive_float,
+    seed,
+)
 from trees.compiler import ACTION_LIMIT_S, compile_policy, compile_recipe
-from trees.dumps import write_dumps
+from trees.dumps import BranchChoiceError, check_detail, write_dumps
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -64,6 +73,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="one lane per agent, independent steps at the same time (default), or one action at a time")
     p.add_argument("--patience", type=positive_float, default=ACTION_LIMIT_S, metavar="S",
                    help=f"sim-time limit of one action before it counts as failed [s] (default {ACTION_LIMIT_S:g})")
+    p.add_argument("--detail", metavar="BRANCH", help=DETAIL_HELP)
     p.add_argument("--safety-samples", metavar="FILE",
                    help="run the simulated cell under whole-body safety and write one JSONL audit record "
                         "per control period of robot motion")
@@ -114,8 +124,10 @@ def make_world(model: Model, deviations: Sequence[str], *, symbolic: bool, seed:
 
 def execute(tree: py_trees.behaviour.Behaviour, model: Model, out: Path, *, world: World, world_name: str,
             store: PolicyStore | None, teacher: Any, limit_s: float, header: dict[str, Any],
-            quiet: bool = False) -> runner.RunResult:
-    """Run ``tree`` and write the log, the report, the timeline and the tree after the run."""
+            quiet: bool = False, detail: str | None = None) -> runner.RunResult:
+    """Run ``tree`` and write the log, the report, the timeline and the tree after the run
+    (``tree-run.*``, with its pictures as PNG too unless ``quiet``; ``detail``: the branch of
+    the detail view, checked against the tree before the run)."""
     progress = None if quiet else (lambda line: print(line, flush=True))
     log = runner.RunLog(out / "run.jsonl", progress=progress)
     try:
@@ -126,7 +138,14 @@ def execute(tree: py_trees.behaviour.Behaviour, model: Model, out: Path, *, worl
         if callable(close):
             close()
     runner.write_report(result, out)
-    write_dumps(tree, out, "tree-run", with_status=True, run=result.log.records)
+    records = result.log.records
+    try:
+        chosen = check_detail(tree, detail, records)
+    except BranchChoiceError as error:  # its action was replaced by teaching during the run
+        print(f"note: --detail: {str(error).splitlines()[0]}; the detail view shows the default branch",
+              file=sys.stderr)
+        chosen = check_detail(tree, None, records)
+    write_dumps(tree, out, "tree-run", with_status=True, run=records, detail=chosen, png=not quiet)
     return result
 
 
@@ -184,6 +203,7 @@ def run_episode(args: argparse.Namespace, *, quiet: bool = False,
         tree = compile_policy(model, profile, action_limit_s=args.patience,
                               concurrent=args.dispatch == "concurrent")
         known = sorted(profile.q)
+        detail_branch(tree, getattr(args, "detail", None))
     else:
         if args.model:
             raise UsageError([Diagnostic("--model", 0, 0, "bad-value", "a recipe names its own model")])
@@ -194,6 +214,7 @@ def run_episode(args: argparse.Namespace, *, quiet: bool = False,
         recipe = load_recipe(args.file)
         model = recipe.model
         tree = compile_recipe(recipe, concurrent=args.dispatch == "concurrent")
+        detail_branch(tree, getattr(args, "detail", None))
     if teacher is None:
         teacher = runner.make_teacher(args.teacher, model, sys.stdin, sys.stdout)
     samples = None
@@ -214,7 +235,7 @@ def run_episode(args: argparse.Namespace, *, quiet: bool = False,
         if adjust is not None:
             header.update(adjust(world, name) or {})
         result = execute(tree, model, out, world=world, world_name=name, store=store, teacher=teacher,
-                         limit_s=args.limit, header=header, quiet=quiet)
+                         limit_s=args.limit, header=header, quiet=quiet, detail=getattr(args, "detail", None))
     finally:
         if samples is not None:
             samples.close()

@@ -30,6 +30,7 @@ from trees.dumps.btcpp_check import (
     load_btcpp_tree,
 )
 from trees.dumps.cards import detail_scene, overview_pages
+from trees.dumps.choice import BranchChoiceError, choose_branch
 from trees.dumps.formats import to_dot, to_json, to_text
 from trees.dumps.layout import layout
 from trees.dumps.model import DumpError, DumpNode, describe, format_value
@@ -41,6 +42,9 @@ from trees.dumps.svg import to_svg, write_png
 from trees.dumps.text import policy_text, to_outline_text
 
 __all__ = [
+    "BranchChoiceError",
+    "check_detail",
+    "choose_branch",
     "FORMATS",
     "PolicyView",
     "BtcppCheck",
@@ -72,24 +76,24 @@ FORMATS: tuple[str, ...] = ("txt", "dot", "svg", "json", "xml")
 Records = Sequence[Mapping[str, Any]]
 
 
-def _detail_branch(view: PolicyView, detail: int | None) -> int:
-    """The process-order number of the branch for the detail view: ``detail`` if given, else
-    the branch spliced in by teaching, else the first that failed, else the first."""
-    if detail is not None:
-        if not 1 <= detail <= len(view.branches):
-            raise ValueError(f"detail={detail}: the tree has branches 1 to {len(view.branches)}")
-        return detail
-    for b in view.branches:
-        if b.spliced:
-            return b.order
-    for b in view.branches:
-        if any(r.ok is False for r in b.runs):
-            return b.order
-    return 1
+def check_detail(root: py_trees.behaviour.Behaviour, detail: int | str | None,
+                 run: Records | None = None) -> int | None:
+    """The process-order number of the detail view's branch of ``root`` (None for a tree that
+    is not a compiled policy, with no choice); raises :class:`BranchChoiceError` for a choice
+    that the tree does not have (see :mod:`trees.dumps.choice`), before any file is written."""
+    if isinstance(root, py_trees.trees.BehaviourTree):
+        root = root.root
+    view = policy_view(root, run)
+    if view is None or not view.branches:
+        if detail is not None:
+            raise BranchChoiceError(f"'{detail}': the tree is not a compiled policy with branches, "
+                                    "so it has no detail view")
+        return None
+    return choose_branch(view, detail)
 
 
 def _scenes(
-    root: py_trees.behaviour.Behaviour, with_status: bool, run: Records | None, detail: int | None
+    root: py_trees.behaviour.Behaviour, with_status: bool, run: Records | None, detail: int | str | None
 ) -> tuple[dict[str, str], dict[str, Scene]]:
     """Texts by key and, for a compiled policy, the pictures by key (see :func:`render_dumps`)."""
     if isinstance(root, py_trees.trees.BehaviourTree):
@@ -112,7 +116,7 @@ def _scenes(
         pages = overview_pages(view)
         for number, page in enumerate(pages, start=1):
             scenes["svg" if number == 1 else f"page{number}.svg"] = page
-        chosen = view.branches[_detail_branch(view, detail) - 1]
+        chosen = view.branches[choose_branch(view, detail) - 1]
         scenes["detail.svg"] = detail_scene(view, chosen, details[chosen.key])
         texts.update({key: scene_svg(scene) for key, scene in scenes.items()})
     return texts, scenes
@@ -123,13 +127,13 @@ def render_dumps(
     *,
     with_status: bool = False,
     run: Records | None = None,
-    detail: int | None = None,
+    detail: int | str | None = None,
 ) -> dict[str, str]:
     """The text of every dump, by key, without writing files: the :data:`FORMATS`, and for a
     compiled policy tree also ``full.svg`` (the whole tree laid out), ``detail.svg`` (one
     branch) and ``page2.svg``, ... (more overview pages); its ``svg`` is then the overview.
-    ``run``: the log records of a run of the tree (the run marks); ``detail``: the process-order
-    number of the branch of the detail view."""
+    ``run``: the log records of a run of the tree (the run marks); ``detail``: the branch of the
+    detail view, by process-order number, state key or action id (:func:`choose_branch`)."""
     return _scenes(root, with_status, run, detail)[0]
 
 
@@ -150,7 +154,7 @@ def write_dumps(
     with_status: bool = False,
     png: bool = False,
     run: Records | None = None,
-    detail: int | None = None,
+    detail: int | str | None = None,
 ) -> dict[str, Path]:
     """Write ``STEM.txt``, ``.dot``, ``.svg``, ``.json`` and ``.xml`` into ``out_dir``; for a
     compiled policy also ``STEM-full.svg``, ``STEM-detail.svg`` and ``STEM-page2.svg``, ...

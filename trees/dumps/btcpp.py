@@ -20,6 +20,9 @@ The mapping (the reasons are in ``docs/dumps.md``)::
     any other decorator                    a custom Decorator, ID = its class name
     leaf                                   a custom Action or Condition, ID = its type,
                                            attributes as input ports
+    composite skill (Sequence with a type) a SubTree call of one BehaviorTree per skill
+                                           class, its parameters as the subtree's ports
+                                           (see :mod:`trees.dumps.btcpp_skills`)
     empty Sequence / Parallel / Selector   AlwaysSuccess / AlwaysSuccess / AlwaysFailure
 
 Node types (tree ID, node IDs, port names) must be identifiers: :func:`identifier` maps any
@@ -35,6 +38,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from trees.dumps.btcpp_skills import SkillSubtree, skill_body, skill_nodes
 from trees.dumps.model import DumpError, DumpNode
 
 # Node IDs that BehaviorTree.CPP 4.8 registers itself, and tags with a meaning in its XML.
@@ -86,7 +90,7 @@ def identifier(text: str, fallback: str = "Node") -> str:
 class CustomNode:
     """A node type that BehaviorTree.CPP does not know, described in ``<TreeNodesModel>``."""
 
-    category: str  # "Action", "Condition" or "Decorator"
+    category: str  # "Action", "Condition", "Decorator" or "SubTree" (a skill subtree)
     id: str
     ports: tuple[str, ...]
 
@@ -185,9 +189,39 @@ def _parallel_thresholds(node: DumpNode) -> tuple[str, str]:
     raise DumpError(node.name, f"parallel policy {policy!r} has no BehaviorTree.CPP equivalent")
 
 
-def _element(node: DumpNode, ids: dict[tuple[str, str], str]) -> ET.Element:
+def skill_subtrees(root: DumpNode, taken: set[str]) -> tuple[dict[int, str], list[SkillSubtree]]:
+    """The skill subtrees of a tree: by ``id()`` of each skill node its subtree's ID, and the
+    subtrees (one per skill class, or per variant body of one; see
+    :mod:`trees.dumps.btcpp_skills`), sorted by ID.  ``taken`` is updated with the IDs used."""
+    calls: dict[int, str] = {}
+    variants: dict[str, list[SkillSubtree]] = {}
+    for node in skill_nodes(root):
+        ports = port_names(k for k, _ in node.attributes)
+        body = skill_body(node, ports)
+        known = variants.setdefault(node.type, [])
+        found = next((v for v in known if v.body == body and v.ports == tuple(sorted(ports.values()))), None)
+        if found is None:
+            base = identifier(node.type, fallback="Skill")
+            if base in BTCPP_BUILTINS:
+                base = f"{base}Skill"
+            candidate, n = base, 2
+            while candidate in taken:
+                candidate, n = f"{base}_{n}", n + 1
+            taken.add(candidate)
+            found = SkillSubtree(candidate, tuple(sorted(ports.values())), body)
+            known.append(found)
+        calls[id(node)] = found.id
+    subtrees = sorted((v for vs in variants.values() for v in vs), key=lambda v: v.id)
+    return calls, subtrees
+
+
+def _element(node: DumpNode, ids: dict[tuple[str, str], str], skills: dict[int, str] | None = None) -> ET.Element:
     attrs: dict[str, str] = {"name": node.name}
     children = node.children
+    if skills is not None and id(node) in skills:
+        names = port_names(k for k, _ in node.attributes)
+        attrs.update({names[k]: v for k, v in node.attributes})
+        return ET.Element("SubTree", {"ID": skills[id(node)], **attrs})
     if node.kind in ("Sequence", "Selector", "Parallel") and not children:
         tag = "AlwaysFailure" if node.kind == "Selector" else "AlwaysSuccess"
     elif node.kind == "Sequence":
@@ -214,7 +248,7 @@ def _element(node: DumpNode, ids: dict[tuple[str, str], str]) -> ET.Element:
     element = ET.Element(tag, attrs)
     if tag not in ("AlwaysSuccess", "AlwaysFailure"):
         for child in children:
-            element.append(_element(child, ids))
+            element.append(_element(child, ids, skills))
     return element
 
 
@@ -226,7 +260,9 @@ def to_btcpp_xml(root: DumpNode, tree_id: str | None = None) -> str:
     """
     ids, models = custom_nodes(root)
     # BehaviorTree.CPP refuses a tree ID that is also the name of a node type.
-    taken = BTCPP_BUILTINS | set(ids.values())
+    taken = set(BTCPP_BUILTINS | set(ids.values()))
+    skills, subtrees = skill_subtrees(root, taken)
+    models = sorted([*models, *(CustomNode("SubTree", s.id, s.ports) for s in subtrees)], key=lambda m: m.id)
     base = identifier(tree_id or root.name, fallback="MainTree")
     if base in taken:
         base = f"{base}Tree"
@@ -235,7 +271,9 @@ def to_btcpp_xml(root: DumpNode, tree_id: str | None = None) -> str:
         main, n = f"{base}_{n}", n + 1
     document = ET.Element("root", {"BTCPP_format": FORMAT_VERSION, "main_tree_to_execute": main})
     tree = ET.SubElement(document, "BehaviorTree", {"ID": main})
-    tree.append(_element(root, ids))
+    tree.append(_element(root, ids, skills))
+    for subtree in subtrees:
+        ET.SubElement(document, "BehaviorTree", {"ID": subtree.id}).append(_element(subtree.body, ids, skills))
     model = ET.SubElement(document, "TreeNodesModel")
     for custom in models:
         entry = ET.SubElement(model, custom.category, {"ID": custom.id})

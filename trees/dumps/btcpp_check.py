@@ -18,8 +18,9 @@ and :meth:`BtcppRun.tick` raises the first one after the tick.
 
 from __future__ import annotations
 
+import re
 import xml.etree.ElementTree as ET
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -27,7 +28,10 @@ from typing import Any
 from trees.dumps.btcpp import BTCPP_BUILTINS, FORMAT_VERSION, CustomNode
 
 LeafCallback = Callable[[str, str], str]
-CUSTOM_CATEGORIES: tuple[str, ...] = ("Action", "Condition", "Decorator")
+_UID = re.compile(r"::\d+$")
+CUSTOM_CATEGORIES: tuple[str, ...] = ("Action", "Condition", "Decorator", "SubTree")
+#: Attributes of a SubTree call that are not port remappings.
+SUBTREE_KEYS: frozenset[str] = frozenset({"ID", "name", "_autoremap"})
 
 
 class BtcppXmlError(ValueError):
@@ -88,38 +92,93 @@ def _validate(document: ET.Element, source: str) -> tuple[str, dict[str, CustomN
             f"main_tree_to_execute={main!r} is not a BehaviorTree; available: {sorted(trees)}"
         )
     models = _models(document, problems)
-    count = 0
-    for tree in trees.values():
+    for node_id, model in models.items():
+        if model.category == "SubTree" and node_id not in trees:
+            problems.append(f"TreeNodesModel describes SubTree {node_id!r}, but no BehaviorTree has that ID")
+    subtree_models = {k: m for k, m in models.items() if m.category == "SubTree"}
+    for tree_id, tree in trees.items():
+        own = subtree_models.get(tree_id)
         for element in tree.iter():
             if element is tree:
                 continue
-            count += 1 if tree.get("ID") == main else 0
+            where = _describe_element(element)
+            if own is not None:
+                for key, value in sorted(element.attrib.items()):
+                    ref = _reference(value)
+                    if ref is not None and ref not in own.ports:
+                        problems.append(f"{where} in subtree {tree_id}: {key}={value!r} names no port of "
+                                        f"{tree_id}; ports: {list(own.ports)}")
             tag = element.tag
+            if tag == "SubTree":
+                called = element.get("ID", "")
+                if called not in trees:
+                    problems.append(f"{where}: SubTree ID {called!r} is not a BehaviorTree of the file")
+                    continue
+                described = subtree_models.get(called)  # without a model: any remapping
+                for key in sorted(set(element.keys()) - SUBTREE_KEYS):
+                    if described is not None and key not in described.ports:
+                        problems.append(f"{where}: attribute {key!r} is not a port of SubTree {called}; "
+                                        f"ports: {list(described.ports)}")
+                continue
             if tag in BTCPP_BUILTINS:
                 continue
-            model = models.get(tag)
-            where = _describe_element(element)
-            if model is None:
+            custom = models.get(tag)
+            if custom is None or custom.category == "SubTree":
                 problems.append(
                     f"{where}: node type {tag!r} is neither built in nor in TreeNodesModel"
                 )
                 continue
             for key in sorted(element.keys()):
-                if key != "name" and key not in model.ports:
+                if key != "name" and key not in custom.ports:
                     problems.append(
-                        f"{where}: attribute {key!r} is not a port of {tag}; ports: {list(model.ports)}"
+                        f"{where}: attribute {key!r} is not a port of {tag}; ports: {list(custom.ports)}"
                     )
-            expected = 1 if model.category == "Decorator" else 0
+            expected = 1 if custom.category == "Decorator" else 0
             if len(element) != expected:
                 problems.append(
-                    f"{where}: {model.category} with {len(element)} children, expected {expected}"
+                    f"{where}: {custom.category} with {len(element)} children, expected {expected}"
                 )
+    count = 0
+    if main in trees and not problems:
+        try:
+            count = sum(1 for _ in _expanded(trees, trees[main], {}, (), 0))
+        except RecursionError as error:
+            problems.append(str(error))
     if problems:
         raise BtcppXmlError(source, problems)
     return main, models, count
 
 
 STUB_SUFFIX = "__stub"
+#: How deep subtree calls may nest before the check calls it a recursion.
+MAX_DEPTH = 32
+
+
+def _reference(value: str) -> str | None:
+    """The blackboard key of a port value written ``{key}``, else None."""
+    if len(value) > 2 and value[0] == "{" and value[-1] == "}":
+        return value[1:-1]
+    return None
+
+
+def _expanded(trees: dict[str, ET.Element], parent: ET.Element, bindings: dict[str, str],
+              path: tuple[str, ...], depth: int) -> Iterator[tuple[ET.Element, tuple[str, ...], dict[str, str]]]:
+    """Every node of the tree as BehaviorTree.CPP instantiates it: a call of a subtree of the
+    file stands for the subtree's nodes; with each node, the path of subtree calls it is in
+    (instance names, as BehaviorTree.CPP's ``full_path``) and its attributes with the
+    references to the enclosing subtree's ports resolved."""
+    if depth > MAX_DEPTH:
+        raise RecursionError(f"subtree calls nest deeper than {MAX_DEPTH}")
+    for element in parent:
+        resolved = {k: bindings.get(ref, v) if (ref := _reference(v)) is not None else v
+                    for k, v in element.attrib.items()}
+        if element.tag == "SubTree" and element.get("ID", "") in trees:
+            inner = {k: v for k, v in resolved.items() if k not in SUBTREE_KEYS}
+            name = element.get("name", element.get("ID", ""))
+            yield from _expanded(trees, trees[element.get("ID", "")], inner, (*path, name), depth + 1)
+            continue
+        yield element, path, resolved
+        yield from _expanded(trees, element, bindings, path, depth)
 
 
 def _with_stub_subtrees(document: ET.Element, models: dict[str, CustomNode]) -> str:
@@ -130,11 +189,13 @@ def _with_stub_subtrees(document: ET.Element, models: dict[str, CustomNode]) -> 
     the same statuses as the stub decorator that passes its child's status through."""
     copy = ET.fromstring(ET.tostring(document, encoding="unicode"))
     for described in copy.findall("TreeNodesModel"):
-        copy.remove(described)
+        for entry in list(described):  # BehaviorTree.CPP reads the subtrees' models only
+            if entry.tag != "SubTree":
+                described.remove(entry)
     for tree in copy.findall("BehaviorTree"):
         for element in list(tree.iter()):
             model = models.get(element.tag)
-            if model is None or element.tag in BTCPP_BUILTINS:
+            if model is None or element.tag in BTCPP_BUILTINS or model.category == "SubTree":
                 continue
             ports = dict(element.attrib)
             if model.category == "Decorator":
@@ -148,20 +209,23 @@ def _with_stub_subtrees(document: ET.Element, models: dict[str, CustomNode]) -> 
                 element.tag = "SubTree"
                 element.attrib.clear()
                 element.attrib.update({"ID": model.id, **ports})
-    for node_id in sorted(models):
+    for node_id in sorted(k for k, m in models.items() if m.category != "SubTree"):
         tree = ET.SubElement(copy, "BehaviorTree", {"ID": node_id})
         ET.SubElement(tree, node_id + STUB_SUFFIX)
     return ET.tostring(copy, encoding="unicode")
 
 
-def _declared_ports(document: ET.Element, models: dict[str, CustomNode]) -> dict[str, list[dict[str, str]]]:
-    """The ports of the custom nodes as the file writes them, by instance name (or tag)."""
+def _declared_ports(document: ET.Element, models: dict[str, CustomNode], main: str) -> dict[str, list[dict[str, str]]]:
+    """The ports of the custom nodes as the file writes them, references to a subtree's ports
+    resolved, by path (the instance names of the subtree calls it is in and its own, joined
+    with ``/``)."""
+    trees = {t.get("ID", ""): t for t in document.findall("BehaviorTree")}
     out: dict[str, list[dict[str, str]]] = {}
-    for tree in document.findall("BehaviorTree"):
-        for element in tree.iter():
-            if element.tag in models and element.tag not in BTCPP_BUILTINS:
-                ports = {k: v for k, v in element.attrib.items() if k != "name"}
-                out.setdefault(element.get("name", element.tag), []).append(ports)
+    for element, path, resolved in _expanded(trees, trees[main], {}, (), 0):
+        model = models.get(element.tag)
+        if model is not None and model.category != "SubTree" and element.tag not in BTCPP_BUILTINS:
+            ports = {k: v for k, v in resolved.items() if k != "name"}
+            out.setdefault("/".join((*path, element.get("name", element.tag))), []).append(ports)
     return out
 
 
@@ -207,13 +271,18 @@ def _load(
     run = BtcppRun(tree=None, factory=factory)
     answer: LeafCallback = leaf or (lambda _id, _name: "SUCCESS")
 
-    declared = _declared_ports(document, models)
+    declared = _declared_ports(document, models, main)
 
     def received(node_id: str, node: Any) -> str:
-        """The instance name of the stub's subtree call; records and checks its ports."""
-        name = str(node.full_path()).rsplit("/", 1)[0]
+        """The path of the stub's subtree call; records and checks its ports."""
+        name = "/".join(_UID.sub("", part) for part in str(node.full_path()).split("/")[:-1])
         blackboard = node.config().blackboard
-        ports = {str(k): str(blackboard.get_string(k)) for k in blackboard.get_keys()}
+        ports = {}
+        for key in models[node_id].ports:
+            try:  # a port remapped to the enclosing subtree's port is no key of its own
+                ports[key] = str(blackboard.get_string(key))
+            except RuntimeError:
+                continue
         run.ports[name] = ports
         expected = declared.get(name, [])
         if ports not in expected:
@@ -257,7 +326,7 @@ def _load(
             factory.register_simple_condition(
                 stub, lambda node, node_id=node_id: status_of(node_id, node)
             )
-        else:
+        elif model.category == "Decorator":
             factory.register_simple_action(stub, lambda node, node_id=node_id: probe(node_id, node))
     try:
         factory.register_behavior_tree_from_text(_with_stub_subtrees(document, models))

@@ -182,7 +182,11 @@ def _node_texts(node: DumpNode) -> tuple[str, str]:
     symbol = style.KIND_STYLES[node.kind].symbol
     title = f"{symbol} {node.name}" if symbol else node.name
     title += status_note(node)
-    if node.kind in ("Sequence", "Selector"):
+    if node.skill:
+        detail = f"skill {node.type} (sequence, memory)"
+        if node.attributes:
+            detail += ": " + ", ".join(f"{k}={v}" for k, v in node.attributes)
+    elif node.kind in ("Sequence", "Selector"):
         detail = f"{node.kind.lower()}, {'memory' if node.memory else 'reactive'}"
     else:
         detail = f"{node.kind.lower()} {node.type}"

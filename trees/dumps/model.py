@@ -20,6 +20,10 @@ The dump protocol (all methods optional) that a leaf behaviour may implement:
     The leaf's parameters (they become BehaviorTree.CPP input ports).  Default: the mapping
     ``parameters``, else the mapping ``spec.parameters``, else none.
 
+A Sequence that implements ``dump_type()`` (and ``dump_attributes()``) is a *composite skill*:
+one node type for all the sequences that run the same steps with other parameters (a
+BehaviorTree.CPP SubTree with ports, see :mod:`trees.dumps.btcpp`).
+
 Values are formatted by :func:`format_value`: strings as they are, booleans as ``true`` /
 ``false``, numbers by ``repr`` (shortest round trip), sequences joined with ``;`` (the
 BehaviorTree.CPP convention for vectors), mappings as sorted JSON.
@@ -82,6 +86,9 @@ class DumpNode:
     status: str | None = None
     feedback: str = ""
     children: tuple[DumpNode, ...] = field(default=())
+    #: A composite skill: a Sequence with its own node type (``type``, from ``dump_type()``)
+    #: and ports (``attributes``, from ``dump_attributes()``); a SubTree in BehaviorTree.CPP.
+    skill: bool = False
 
     @property
     def is_leaf(self) -> bool:
@@ -272,8 +279,13 @@ def _describe(behaviour: py_trees.behaviour.Behaviour, with_status: bool) -> Dum
     if isinstance(behaviour, py_trees.composites.Composite):
         children = tuple(_describe(c, with_status) for c in behaviour.children)
         if isinstance(behaviour, py_trees.composites.Sequence):
+            skill = callable(getattr(behaviour, "dump_type", None))
+            if skill:
+                common["type"] = _leaf_type(behaviour)
+                common["attributes"] = _leaf_attributes(behaviour)
             return DumpNode(
-                kind="Sequence", memory=bool(behaviour.memory), children=children, **common
+                kind="Sequence", memory=bool(behaviour.memory), children=children, skill=skill,
+                **common,
             )
         if isinstance(behaviour, py_trees.composites.Selector):
             return DumpNode(

@@ -227,6 +227,24 @@ def _runs(records: Sequence[Record]) -> tuple[dict[str, list[BranchRun]], list[B
     return by_state, teaching
 
 
+def _by_branch(by_state: dict[str, list[BranchRun]], actions: dict[str, str],
+               order: Sequence[str]) -> dict[str, list[BranchRun]]:
+    """The runs by the branch that ran them: the branch of the state the run started in if its
+    step is the run's action, else the first branch in process order whose step it is (an
+    agent's lane dispatches on the state its partner's running step leads to, so a run can
+    start in another branch's state), else the state's."""
+    out: dict[str, list[BranchRun]] = {}
+    for state, runs in by_state.items():
+        for run in runs:
+            key = state
+            if actions.get(state) != run.action:
+                key = next((k for k in order if actions.get(k) == run.action), state)
+            out.setdefault(key, []).append(run)
+    for runs in out.values():
+        runs.sort(key=lambda r: r.n)
+    return out
+
+
 def _deviations(tree: Any, records: Sequence[Record]) -> list[Deviation]:
     resolutions = {r.get("n"): r for r in records if r.get("event") == "resolution"}
     out = []
@@ -259,6 +277,7 @@ def policy_view(root: Any, run: Sequence[Record] | None = None) -> PolicyView | 
     common_objects = sorted(f for f in common if f[0] != "@last")
     common_last = sorted(tuple(f[1].split("=", 1)) for f in common if f[0] == "@last")
     by_state, teaching = _runs(run or ())
+    by_state = _by_branch(by_state, root.actions, order)
     spliced = {str(r.get("state")): str(r.get("branch")) for r in (run or ())
                if r.get("event") == "resolution" and r.get("how") == "taught"
                and r.get("branch") in ("inserted", "replaced")}
