@@ -44,6 +44,11 @@ def test_demo_teaches_compiles_runs_recovers_and_writes_every_artefact(tmp_path:
     run_text = (out / "tree-run.txt").read_text()
     assert "spliced in by teaching (inserted)" in run_text and "deviation 1" in run_text
     assert "#1 " in run_text and "✓ branch 1 " in run_text
+    # Each run is shown on the branch whose step it ran, also where an agent's lane started
+    # its step while its partner's step was still running (concurrent dispatch).
+    branches = json.loads((out / "tree-run.json").read_text())["policy"]["branches"]
+    runs = [(r["n"], b["action"], r["action"]) for b in branches for r in b["runs"]]
+    assert len(runs) >= 5 and all(ran == step for _, step, ran in runs)
     assert all(len(line) <= 100 for line in run_text.splitlines())
     report = (out / "report.txt").read_text()
     assert "deviation 1 at" in report and "taught:  human:pick_and_place:ring:table" in report
