@@ -53,7 +53,10 @@ def title(node: DumpNode) -> str:
 
 
 def details(node: DumpNode) -> list[str]:
-    """The smaller label lines: memory, decorator type, parallel policy, leaf attributes."""
+    """The smaller label lines: memory (and a composite skill's type), decorator type,
+    parallel policy, leaf attributes."""
+    if node.skill:  # a composite skill: its type (the skill class), then memory
+        return [_clip(f"{node.type}, {'memory' if node.memory else 'reactive'}")]
     if node.kind in ("Sequence", "Selector"):
         return ["memory" if node.memory else "reactive"]
     if node.kind == "Parallel":
