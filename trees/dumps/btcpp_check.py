@@ -7,9 +7,13 @@ here: the document's shape, that every custom node is described in ``<TreeNodesM
 that every attribute on a custom node is one of its declared ports; (2) loads the file's trees
 with every custom node turned into a call of a subtree of the same ID, whose ports are the
 node's attributes as written, holding one stub leaf (see :func:`_with_stub_subtrees`).
-BehaviorTree.CPP itself then checks the structure (known node types, child counts, the
-built-in nodes' ports and values) and carries every port value to the stub, which compares
-what it received with the file.
+The file's own subtrees (the composite skills, ``<SubTree>`` in ``<TreeNodesModel>``) stay as
+they are; their calls must name a tree of the file and pass only its declared ports, and a
+``{port}`` in a skill subtree's body must be one of its ports.  BehaviorTree.CPP itself then
+checks the structure (known node types, child counts, the built-in nodes' ports and values)
+and carries every port value to the stub, through the subtrees' remapping, and the stub
+compares what it received with the file's value (references resolved from the calls), by the
+path of subtree calls the node is in (BehaviorTree.CPP's ``full_path``).
 
 A stub leaf asks a callback ``leaf(node_id, name) -> "SUCCESS" | "FAILURE" | "RUNNING"``.
 Exceptions in callbacks would become FAILURE silently inside BehaviorTree.CPP: they are caught,
@@ -233,9 +237,10 @@ def _declared_ports(document: ET.Element, models: dict[str, CustomNode], main: s
 class BtcppRun:
     """A tree loaded by BehaviorTree.CPP with stub custom nodes, to be ticked from Python.
 
-    ``ticked`` lists the names of the leaves ticked, in order, across all ticks; ``ports``
+    ``ticked`` lists the paths of the leaves ticked (the instance names of the skill subtree
+    calls they are in and their own, joined by ``/``), in order, across all ticks; ``ports``
     the ports each custom node received from BehaviorTree.CPP when it was last ticked (by
-    instance name): the values of the file, parsed and remapped by BehaviorTree.CPP.
+    path): the values of the file, parsed and remapped by BehaviorTree.CPP.
     """
 
     tree: Any
