@@ -228,10 +228,16 @@ class Semantics:
         if isinstance(target, str) and target not in ("object", "location"):
             self.inconsistent(self.key_mark(act, "target"), join(path, "target"),
                               f"a {level} action's target is `object`, `location` or {{held_by: ROLE}}")
+        holds: dict[str, set[str]] = {}  #: parameter -> the roles holding its object, step by step
         for key in ("part", "target"):
             binding = act.get(key)
             if isinstance(binding, dict):
                 self.ref(binding["held_by"], role_names, "role", f" of action '{name}'")
+                holds[key] = {str(binding["held_by"])}
+        if len(holds) == 2 and holds["part"] == holds["target"]:
+            self.inconsistent(self.key_mark(act, "target"), join(path, "target"),
+                              f"part and target are both what role '{min(holds['part'])}' holds, "
+                              "but a hand holds one object")
         # Prerequisites.
         after = act.get("after")
         if after is not None:
@@ -276,9 +282,10 @@ class Semantics:
                 self.inconsistent(self.key_mark(step, "part"), join(spath, "part"), f"'{do}' does not act on a part")
             if "part" in step:
                 uses.add(str(step["part"]))
-                self._check_param_kind(act, step, "part", do, role, spath)
+                self._check_param_kind(act, step, "part", do, role, spath, holds)
             if "onto" in step:
-                self._check_param_kind(act, step, "onto", do, role, spath)
+                self._check_param_kind(act, step, "onto", do, role, spath, holds)
+            _follow(holds, step, do, str(role))
             wants_onto = atarget == "part"
             wants_at = atarget in ("location", "pose")
             if wants_onto != ("onto" in step):
@@ -316,28 +323,28 @@ class Semantics:
         if level == "collaborative" and len(used_roles) < 2:
             self.inconsistent(act.mark, path, "a collaborative action needs steps by two or more roles")
 
-    def _check_param_kind(self, act: LDict, step: LDict, key: str, do: str, role: str, spath: str) -> None:
+    def _check_param_kind(self, act: LDict, step: LDict, key: str, do: str, role: str, spath: str,
+                          holds: dict[str, set[str]]) -> None:
         """The parameter a step acts on (``part:``) or inserts onto (``onto:``) must be of a
         kind the step can handle: an object, never a location; a ``pick`` takes an object
-        lying on a surface (not one bound to what a role holds); an insert goes onto what
-        another role holds, never onto what the inserting role holds itself."""
+        lying on a surface (not one that a role holds at that step); an insert goes onto what
+        another role holds, never onto what the inserting role holds itself.  ``holds`` says
+        which roles hold each parameter's object when the step starts."""
         param = str(step[key])
-        binding = act.get(param)
         mark = self.key_mark(step, key)
-        if param == "target" and binding == "location":
+        holders = holds.get(param, set())
+        if param == "target" and act.get(param) == "location":
             self.inconsistent(mark, join(spath, key),
                               f"a '{do}' step {'acts on' if key == 'part' else 'goes onto'} an object; "
                               "the action's target is a location")
-        elif isinstance(binding, dict):
-            holder = str(binding["held_by"])
-            if key == "part" and do == "pick":
-                self.inconsistent(mark, join(spath, key),
-                                  f"a 'pick' step takes an object lying on a surface; '{param}' is what role "
-                                  f"'{holder}' holds (a step takes it over with `receive`)")
-            elif key == "onto" and holder == role:
-                self.inconsistent(mark, join(spath, key),
-                                  f"role '{role}' inserts onto '{param}', which it holds itself; an insert goes "
-                                  "onto an object on a surface or in another role's hand")
+        elif key == "part" and do == "pick" and holders:
+            self.inconsistent(mark, join(spath, key),
+                              f"a 'pick' step takes an object lying on a surface; '{param}' is what role "
+                              f"'{min(holders)}' holds (a step takes it over with `receive`)")
+        elif key == "onto" and role in holders:
+            self.inconsistent(mark, join(spath, key),
+                              f"role '{role}' inserts onto '{param}', which it holds itself; an insert goes "
+                              "onto an object on a surface or in another role's hand")
 
     def _typed(self, agents: LDict, locations: LDict, parts: LDict, compounds: LDict, caps: LDict, affs: LDict,
                groups: LDict, actions: LDict, init: LDict, fin: LDict) -> Model:
@@ -406,6 +413,24 @@ class Semantics:
             initial_last={a: str((init.get("last") or {}).get(a, "idle")) for a in agents},
             final_objects=tuple((str(o), str(loc)) for loc, objs in fin["objects"].items() for o in objs),
         )
+
+
+def _follow(holds: dict[str, set[str]], step: LDict, do: str, role: str) -> None:
+    """Which roles hold each parameter's object after ``step`` (as the engine runs it)."""
+    part, onto = str(step.get("part")), str(step.get("onto"))
+    if do in ("pick", "receive") and "part" in step:
+        holds[part] = {role} | ({str(step["from"])} if do == "receive" and "from" in step else set())
+    elif do == "place" and "part" in step:
+        holds.pop(part, None)
+    elif do == "insert" and "part" in step and "onto" in step:
+        under = holds.get(onto, set())
+        if under:
+            holds[part] = holds[onto] = under | {role}
+        else:
+            holds.pop(part, None)
+    elif do == "release":
+        for roles in holds.values():
+            roles.discard(role)
 
 
 def _empty(doc: LDict, key: str) -> LDict:

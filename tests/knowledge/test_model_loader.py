@@ -169,6 +169,13 @@ KIND_CASES = [
     ("insert-onto-own-hand", "    target: object\n", "    target: {held_by: self}\n",
      "m.yaml:31:34: inconsistent: actions.pick_and_insert.steps[1].onto: role 'self' inserts onto 'target', which it "
      "holds itself; an insert goes onto an object on a surface or in another role's hand"),
+    # Where the object is after the earlier steps counts, not only how the parameter is declared.
+    ("insert-onto-what-it-picked", "      - {do: pick, part: part}\n", "      - {do: pick, part: target}\n",
+     "m.yaml:31:34: inconsistent: actions.pick_and_insert.steps[1].onto: role 'self' inserts onto 'target', which it "
+     "holds itself; an insert goes onto an object on a surface or in another role's hand"),
+    ("one-hand-two-objects", "    target: object\n", "    part: {held_by: self}\n    target: {held_by: self}\n",
+     "m.yaml:28:5: inconsistent: actions.pick_and_insert.target: part and target are both what role 'self' holds, "
+     "but a hand holds one object"),
 ]
 
 

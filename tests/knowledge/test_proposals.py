@@ -253,3 +253,87 @@ def test_a_model_whose_prerequisites_matter() -> None:
     inspected = engine.run(["human:inspect:base:table"], placed)
     assert "robot:pick_and_insert:peg:base" not in {a.id for a in engine.propose(inspected).actions}
     assert "robot:pick_and_insert:peg:base" in {a.id for a in engine.propose(engine.run([])).actions}
+
+
+HAND_UP = """\
+  hand_up_and_mount:
+    level: collaborative
+    doc: the human picks a part and holds it up; the robot puts its part onto it; the human lets go
+    roles: {robot: robot, human: human}
+    part: {held_by: robot}
+    target: object
+    after: {robot: [pick_and_hold], human: [done]}
+    steps:
+      - {by: human, do: pick, part: target}
+      - {by: robot, do: insert, part: part, onto: target}
+      - {by: human, do: release}
+
+initial:
+"""
+
+
+def hand_up_model(bases: str):
+    from knowledge.model import load_model_text
+    text = open(load_model("heater").source).read().replace("\ninitial:\n", "\n" + HAND_UP, 1).replace(
+        "objects: {table: [base, heater, ring, tray]}", f"objects: {bases}")
+    return load_model_text(text, "hand_up.yaml")
+
+
+@pytest.mark.parametrize("bases", ["{table: [base, heater, ring, tray]}", "{table: [base, base, heater, ring, tray]}"])
+def test_an_insert_goes_onto_the_object_where_an_earlier_step_put_it(bases: str) -> None:
+    """The target is declared as an object lying on a surface, but the human's first step picks
+    it up: the robot's insert goes onto the base in the human's hand, not onto one on the table
+    (with two bases there, the old rule put the heater on the other one and left the human
+    holding a base)."""
+    model = hand_up_model(bases)
+    e = engine_for(model)
+    s = e.run(["robot:pick_and_hold:heater"])
+    assert "robot+human:hand_up_and_mount:heater:base" in ids(e, s)
+    after_mount = e.run(["robot+human:hand_up_and_mount:heater:base"], s)
+    on_table = ["base"] * (bases.count("base") - 1)
+    assert sorted(after_mount.objects) == sorted(
+        [("heater+base", "held:robot")] + [(t, "table") for t in [*on_table, "ring", "tray"]])
+    steps = e.step_states(s, e.action(s, "robot+human:hand_up_and_mount:heater:base"))
+    assert [("base", "held:human") in st.objects for st in steps] == [True, False, False]
+    assert ("heater+base", "held:human+robot") in steps[1].objects
+
+
+def test_with_two_bases_the_heater_lands_on_the_one_the_action_names() -> None:
+    model = hand_up_model("{table: [base, heater, ring, tray], fixture: [base]}")
+    e = engine_for(model)
+    s = e.run(["robot:pick_and_hold:heater"])
+    got = [a for a in ids(e, s) if "hand_up" in a]
+    assert got == ["robot+human:hand_up_and_mount:heater:base@fixture", "robot+human:hand_up_and_mount:heater:base@table"]
+    for named, other in (("fixture", "table"), ("table", "fixture")):
+        after_mount = e.run([f"robot+human:hand_up_and_mount:heater:base@{named}"], s)
+        assert ("base", other) in after_mount.objects and ("base", named) not in after_mount.objects
+        assert ("heater+base", "held:robot") in after_mount.objects
+
+
+def test_the_engine_refuses_an_insert_onto_the_inserters_own_hand() -> None:
+    """Whatever the model declares (here an action the validator refuses, built in code): the
+    taker receives the peg the giver holds and inserts it onto "what the giver holds", which is
+    the same peg, now in its own hand.  The old rule made a stack of two pegs from one."""
+    import dataclasses
+
+    from knowledge.effects import Candidate, Reject, World, check_static, simulate
+    from knowledge.model import CompositeAction, Compound, Param, Step, load_model_text
+    from tests.knowledge.test_model_loader import VALID
+
+    model = load_model_text(VALID, "m.yaml")
+    model = dataclasses.replace(model, compounds={**model.compounds, "peg+peg": Compound("peg+peg", "peg", "peg")})
+    roles = (("giver", "human"), ("taker", "robot"))
+    cls = CompositeAction(
+        "share_and_stack", "collaborative", roles, Param("held", "giver"), Param("held", "giver"), (),
+        (Step("taker", "receive", part="part", source="giver"), Step("taker", "insert", part="part", onto="target"),
+         Step("giver", "release")))
+    cand = Candidate(cls, roles, "peg", "peg")
+    with pytest.raises(Reject, match="robot cannot insert peg onto the peg in its own hand") as info:
+        simulate(model, cand, World.of(ProcessState((("peg", "held:human"),), ())), None, None)
+    assert info.value.reason == "hand"
+    # The symbolic run refuses an insert onto what the inserting role itself picked up.
+    own = CompositeAction("pick_and_stack", "basic", (("self", None),), Param("object"), Param("held", "self"), (),
+                          (Step("self", "insert", part="part", onto="target"),))
+    with pytest.raises(Reject, match="robot would insert peg onto the peg in its own hand"):
+        check_static(dataclasses.replace(model, capabilities={"robot": frozenset({"insert"})}),
+                     Candidate(own, (("self", "robot"),), "peg", "peg"))
