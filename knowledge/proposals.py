@@ -172,8 +172,8 @@ class Engine:
             surfaces = world.surfaces(str(value))
             if not surfaces:
                 holders = [p[len(HELD):] for t, p in state.objects if t == value]
-                raise Reject("part", f"{value} is held by {', '.join(holders)}" if holders
-                             else f"there is no {value}")
+                raise Reject("part", f"{value} is held by {', '.join(holders)}, and {cls.name} takes "
+                                     f"its {param} from a surface" if holders else f"there is no {value}")
             if param == "part":
                 part_sources = surfaces
             else:

@@ -43,7 +43,7 @@ from knowledge.schema import (
     join,
 )
 from knowledge.state import ProcessState
-from knowledge.yamlio import Mark, load_file
+from knowledge.yamlio import Mark, YNode, load_file
 
 FORMAT_VERSION = 1
 
@@ -117,6 +117,7 @@ def load_recipe(path: str | os.PathLike[str]) -> Recipe:
         raise RecipeError(ctx.diagnostics)
     doc = RECIPE_SCHEMA.check(root, "", ctx)
     if doc is INVALID or ctx.diagnostics:
+        _name_valid_steps(root, Path(path), ctx)
         raise RecipeError(sorted(ctx.diagnostics, key=lambda d: (d.line, d.column)))
     if doc["version"] != FORMAT_VERSION:
         node = root.get("version")
@@ -139,6 +140,27 @@ def load_recipe(path: str | os.PathLike[str]) -> Recipe:
                   f"the steps end in state {state.key}, which is not the model's final state")
         raise RecipeError(ctx.diagnostics)
     return Recipe(str(doc["name"]), doc.get("title", ""), display, model, tuple(steps), state)
+
+
+def _name_valid_steps(root: YNode, recipe_path: Path, ctx: Ctx) -> None:
+    """After schema errors: the naming mistakes of the steps that are well formed, so that one
+    run reports them all (when the model can be found; its own errors are for its file)."""
+    from knowledge.errors import InputError
+
+    model_node = root.get("model") if root.kind == "map" else None
+    steps_node = root.get("steps") if root.kind == "map" else None
+    if model_node is None or model_node.kind != "scalar" or not isinstance(model_node.value, str):
+        return
+    if steps_node is None or steps_node.kind != "seq":
+        return
+    try:
+        model = _load_model_of(model_node.value, recipe_path, Ctx(ctx.file, []), model_node.mark)
+    except InputError:
+        return
+    for i, node in enumerate(steps_node.items):
+        step = _STEP.check(node, join("steps", i), Ctx(ctx.file, []))
+        if step is not INVALID:
+            _name_step(model, i, step, ctx)
 
 
 def _load_model_of(ref: str, recipe_path: Path, ctx: Ctx, mark: object) -> Model:

@@ -152,12 +152,12 @@ def read_text(path: Path, display: str) -> str:
         info = os.stat(path)
     except OSError as exc:
         raise YamlFileError(
-            Diagnostic(display, 0, 0, "file-not-found", f"cannot read the file: {exc.strerror}")
+            Diagnostic(display, 1, 1, "file-not-found", f"cannot read the file: {exc.strerror}")
         ) from None
     if stat.S_ISDIR(info.st_mode):
-        raise YamlFileError(Diagnostic(display, 0, 0, "not-a-file", "this is a folder; give a YAML file"))
+        raise YamlFileError(Diagnostic(display, 1, 1, "not-a-file", "this is a folder; give a YAML file"))
     if not stat.S_ISREG(info.st_mode):
-        raise YamlFileError(Diagnostic(display, 0, 0, "not-a-file",
+        raise YamlFileError(Diagnostic(display, 1, 1, "not-a-file",
                                        "this is not a regular file (a device, a pipe or a socket); give a YAML file"))
     if info.st_size > MAX_BYTES:
         raise YamlFileError(
@@ -168,7 +168,7 @@ def read_text(path: Path, display: str) -> str:
             data = stream.read(MAX_BYTES + 1)
     except OSError as exc:
         raise YamlFileError(
-            Diagnostic(display, 0, 0, "file-not-found", f"cannot read the file: {exc.strerror}")
+            Diagnostic(display, 1, 1, "file-not-found", f"cannot read the file: {exc.strerror}")
         ) from None
     if len(data) > MAX_BYTES:  # grown since stat
         raise YamlFileError(Diagnostic(display, 1, 1, "too-large", f"the file has more than {MAX_BYTES} bytes"))

@@ -156,7 +156,7 @@ def test_unknown_model_name() -> None:
 def test_missing_file() -> None:
     with pytest.raises(ModelError) as info:
         load_model("/nonexistent/model.yaml")
-    assert str(info.value) == "/nonexistent/model.yaml: file-not-found: cannot read the file: No such file or directory"
+    assert str(info.value) == "/nonexistent/model.yaml:1:1: file-not-found: cannot read the file: No such file or directory"
 
 
 KIND_CASES = [

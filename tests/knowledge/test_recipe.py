@@ -80,6 +80,21 @@ def test_every_naming_mistake_is_reported_at_its_column(tmp_path: Path) -> None:
     assert found[4].endswith("no agent named 'humn'; expected one of human, robot; did you mean 'human'?")
 
 
+def test_schema_errors_and_naming_mistakes_in_one_run(tmp_path: Path) -> None:
+    """A recipe with a schema error (a list as title, a step with a list value) still gets the
+    naming mistakes of its well-formed steps, all sorted by line."""
+    text = (HEATER.replace("title: Heater unit, hand-authored (basic and collaborative skills)", "title: [1, 2]")
+            .replace("part: base, target: fixture", "part: bse, target: fixture")
+            .replace("  - pick_and_hold: {agent: robot, part: ring}", "  - pick_and_hold: {agent: robot, part: [ring]}")
+            .replace("{agent: human, part: tray", "{agent: humn, part: tray"))
+    found = errors_of(tmp_path, text)
+    assert [d.split(": ")[1] for d in found] == ["wrong-type", "dangling-reference", "wrong-type", "dangling-reference"]
+    assert found[1].startswith("r.yaml:10:42: ") and found[1].endswith("did you mean 'base'?")
+    assert found[3].endswith("no agent named 'humn'; expected one of human, robot; did you mean 'human'?")
+    lines = [int(d.split(":")[1]) for d in found]
+    assert lines == sorted(lines) and lines[0] == 7
+
+
 def test_a_step_with_two_actions(tmp_path: Path) -> None:
     text = HEATER.replace("  - pick_and_hold: {agent: robot, part: ring}",
                           "  - {pick_and_hold: {agent: robot, part: ring}, pick_and_place: {agent: robot, part: ring}}")

@@ -70,11 +70,11 @@ def test_a_file_over_the_byte_limit_is_refused_unread(tmp_path: Path) -> None:
 def test_devices_pipes_and_folders_are_not_read(tmp_path: Path) -> None:
     pipe = tmp_path / "pipe.yaml"
     os.mkfifo(pipe)
-    assert diagnostics(pipe) == [f"{pipe}: not-a-file: this is not a regular file (a device, a pipe or a "
+    assert diagnostics(pipe) == [f"{pipe}:1:1: not-a-file: this is not a regular file (a device, a pipe or a "
                                  "socket); give a YAML file"]
     assert diagnostics(Path("/dev/zero"))[0].endswith("not-a-file: this is not a regular file (a device, "
                                                       "a pipe or a socket); give a YAML file")
-    assert diagnostics(tmp_path) == [f"{tmp_path}: not-a-file: this is a folder; give a YAML file"]
+    assert diagnostics(tmp_path) == [f"{tmp_path}:1:1: not-a-file: this is a folder; give a YAML file"]
 
 
 def test_libyaml_and_pyyaml_compose_the_same_tree() -> None:

@@ -143,7 +143,7 @@ def input_file(path: str, what: str) -> None:
     else:
         hint = "no such file" + did_you_mean(path, [p.name for p in Path(path).parent.glob("*.yaml")]
                                                   if Path(path).parent.is_dir() else [])
-    raise UsageError([Diagnostic(path, 0, 0, "file-not-found", hint)])
+    raise UsageError([Diagnostic(path, 1, 1, "file-not-found", hint)])
 
 
 def expect_kind(path: str, kind: str, command: str) -> None:

@@ -50,9 +50,9 @@ def _progress(message: str) -> None:
 def run(args: argparse.Namespace) -> int:
     folder = Path(args.recording)
     if not folder.is_dir():
-        raise UsageError([Diagnostic(str(folder), 0, 0, "USAGE001", "recording folder not found")])
+        raise UsageError([Diagnostic(str(folder), 1, 1, "USAGE001", "recording folder not found")])
     if args.model and not Path(args.model).with_suffix(".json").is_file():
-        raise UsageError([Diagnostic(str(args.model), 0, 0, "USAGE002",
+        raise UsageError([Diagnostic(str(args.model), 1, 1, "USAGE002",
                                      "model description (.json beside the .crfsuite file) not found")])
     _progress(f"reading {folder}")
     recording = read_recording(folder)
