@@ -9,6 +9,7 @@ it finishes, and returns an :class:`ExecutionOutcome` with the state perceived a
 from __future__ import annotations
 
 from collections.abc import Callable
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -52,6 +53,8 @@ class WorldExecutor:
         self.world = world
         self.model: Model = world.model
         self.timeout_s = timeout_s
+        #: a front end's view of each action while it runs (e.g. a live sim-time ticker)
+        self.watch: Callable[[Action], AbstractContextManager[Any]] | None = None
 
     def execute(self, state: ProcessState, action: Action) -> ExecutionOutcome:
         tree = skill_tree(self.model, state, action)
@@ -59,7 +62,8 @@ class WorldExecutor:
             node.setup(world=self.world)
         start = self.world.sim_time_s
         reports_before = len(getattr(self.world, "reports", []))
-        status = tick_until_done(tree, self.world, self.timeout_s)
+        with self.watch(action) if self.watch is not None else nullcontext():
+            status = tick_until_done(tree, self.world, self.timeout_s)
         reports = tuple(getattr(self.world, "reports", [])[reports_before:])
         message = "" if status == Status.SUCCESS else failure_message(tree)
         return ExecutionOutcome(status == Status.SUCCESS, self.world.state(), message,

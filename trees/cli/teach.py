@@ -19,7 +19,7 @@ from knowledge.errors import Diagnostic, UsageError
 from knowledge.learning import Change
 from knowledge.model import Model
 from knowledge.policy import policy_path
-from knowledge.proposals import STATIC_REASONS, Rejection
+from knowledge.proposals import STATIC_REASONS, Action, Rejection
 from knowledge.recipe import load_recipe
 from trees.cli._common import check_display, get_model, model_arg, out_folder, seed, table
 from trees.teaching import (
@@ -101,6 +101,8 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as error:
         raise UsageError([Diagnostic("--user", 0, 0, "bad-name", str(error))]) from None
     session = TeachingSession.open(model, args.user, args.policies, make_executor(model, args))
+    if isinstance(teacher, TerminalTeacher) and not args.no_sim and not getattr(args, "real_human", False):
+        watch_sim_time(session.executor, out)
     session.progress = lambda line: print(f"  {line}", file=out, flush=True)
     try:
         print(header(session), file=out)
@@ -112,6 +114,17 @@ def run(args: argparse.Namespace) -> int:
             close()
     print(summary_text(summary), file=out)
     return 0
+
+
+def watch_sim_time(executor: Executor, out: TextIO) -> None:
+    """A live sim-time line on ``out`` while the cell carries out each action (only on a
+    terminal; with ``--real-human`` the person's prompts use the terminal instead)."""
+    from trees.teaching.ticker import Ticker
+
+    def watch(action: Action) -> Ticker:
+        return Ticker(out, action.describe(), lambda: executor.world.sim_time_s)  # type: ignore[attr-defined]
+
+    executor.watch = watch  # type: ignore[attr-defined]
 
 
 def make_executor(model: Model, args: argparse.Namespace) -> Executor:
