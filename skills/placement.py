@@ -57,6 +57,7 @@ from knowledge.plans.reference import PartGeometry, pose, position_error_m, slot
 from skills.cell import GRIPPER, Cell, ExecutionReport, RobotState
 from skills.cell.meshes import mesh_shapes, stl_volume_m3
 from skills.motion import HOME_Q, IKError, MotionError, Trajectory, plan_path, plan_point_to_point
+from skills.quiet import native_quiet
 
 F64 = NDArray[np.float64]
 
@@ -232,7 +233,8 @@ class PlanningScene:
         from skills.motion import JOINT_NAMES
 
         self.kin = kin
-        self.p = BulletClient(connection_mode=pybullet.DIRECT)
+        with native_quiet():  # pybullet's argv[0]= banner
+            self.p = BulletClient(connection_mode=pybullet.DIRECT)
         urdf = write_robot_urdf(folder, visual=False)
         self.robot = int(self.p.loadURDF(str(urdf), basePosition=[0, 0, 0], useFixedBase=True))
         index = {self.p.getJointInfo(self.robot, j)[1].decode(): j for j in range(self.p.getNumJoints(self.robot))}
@@ -312,7 +314,8 @@ class Assembly:
         self.plan = plan
         self.reference = reference
         self.rng = rng
-        self.cell = Cell(_NoModel(), rng, gui=gui)
+        with native_quiet():  # pybullet's argv[0]= banner
+            self.cell = Cell(_NoModel(), rng, gui=gui)
         self.p = self.cell.p
         self.ids: dict[str, int] = {}
         self.com: dict[str, F64] = {}

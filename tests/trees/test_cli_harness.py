@@ -5,14 +5,17 @@ Properties (hypothesis), for every command line drawn:
 * the exit status is 0, 1 or 2 (argparse's own usage errors are 2 as well);
 * nothing escapes as an exception (no traceback), and nothing says "Traceback";
 * every message about one of the files given is ``FILE:LINE:COL: CODE: ...`` (a file that
-  cannot be read at all: ``FILE: CODE: ...``);
+  cannot be read at all: at ``FILE:1:1``);
 * a command that fails changes no file that existed before it.
 
 The files are mutations of valid ones (a model, a recipe, a policy, a teacher script, a plan,
 an edit list, a symbols file): lines deleted, swapped or replaced by hostile snippets (huge
-integers, control characters, open brackets, aliases, tags, non-numbers).  Only commands
-that run without the simulated cell are drawn (``--no-sim``, ``--symbolic``; simulator
-options only with values that must be refused before anything starts).  The examples are
+integers, control characters, open brackets, aliases, tags, non-numbers).  Most commands run
+without the simulated cell (``--no-sim``, ``--symbolic``); the simulator commands get tiny
+jobs that go past their argument checks into the cell: ``run`` with ``--limit 0.2`` [s of sim
+time], ``teach`` that quits at the first prompt, a one-part plan (``cobot run PLAN``, which
+refuses it as incomplete once loaded).  ``plan learn`` learns from a one-fact symbols file and
+``plan transfer`` maps the chair plan onto the bench.  The examples are
 derandomized so that CI runs the same ones every time; ``COBOT_HARNESS_EXAMPLES=500`` explores
 more locally.
 """
@@ -57,6 +60,41 @@ def _policy_text() -> str:
 
 SEEDS: dict[str, str] = {}
 
+#: The smallest symbols file a plan learner learns from: one symbol, one demonstrated fact.
+SYMBOLS = """\
+kind: symbols
+version: 1
+product: chair
+symbols:
+  - id: C1
+    transform: {position_m: [0.0, 0.0, 0.12], quaternion_wxyz: [1.0, 0.0, 0.0, 0.0]}
+relations:
+  - demonstration: d0
+    facts:
+      - {predicate: is_constraint, o1: /chair/seating, o2: /chair/leg1, c: C1, frame: 1}
+"""
+
+#: A one-part chair plan (what ``plan learn`` makes of :data:`SYMBOLS`).
+PLAN1 = """\
+kind: plan
+version: 1
+product: chair
+root: /chair/seating
+parts:
+  - {name: /chair/leg1, type: leg}
+  - {name: /chair/seating, type: seating}
+constraints:
+  - child: /chair/leg1
+    parent: /chair/seating
+    symbol: C1
+    position_m: [0.0, 0.0, 0.12]
+    quaternion_wxyz: [1.0, 0.0, 0.0, 0.0]
+    dof: {translation_m: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], rotation_rpy_rad: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]}
+steps: [/chair/leg1]
+provenance: []
+edits: []
+"""
+
 
 def seeds() -> dict[str, str]:
     """The valid files the mutations start from (file name -> text)."""
@@ -70,7 +108,8 @@ def seeds() -> dict[str, str]:
                            + "".join(f"  - {a}\n" for a in HEATER_STEPS[1:]) + "  - quit\n",
             "plan.yaml": (ROOT / "recipes" / "chair.yaml").read_text(encoding="utf-8"),
             "edits.yaml": (ROOT / "recipes" / "chair-edits.yaml").read_text(encoding="utf-8"),
-            "symbols.yaml": "kind: symbols\nversion: 1\nproduct: chair\nsymbols: []\nrelations: []\n",
+            "symbols.yaml": SYMBOLS,
+            "plan1.yaml": PLAN1,
         })
     return SEEDS
 
@@ -153,6 +192,15 @@ TEMPLATES: list[tuple[str, list[str]]] = [
     ("model.yaml", ["constraints", "{dir}", "--out", "{d}"]),
     ("model.yaml", ["demo", "--out", "{v}", "--seed", "-1"]),
     ("model.yaml", ["teach", "heater", "--user", "anna", "--policies", "{v}", "--seed", "-1"]),
+    # Past the argument checks: plan learning and transfer, and the simulated cell (tiny jobs).
+    ("symbols.yaml", ["plan", "learn", "--symbols", "{f}", "--out", "{d}/plan.yaml"]),
+    ("symbols.yaml", ["plan", "learn", "--symbols", "{f}", "--out", "{d}/plan.yaml", "--root", "{v}"]),
+    ("plan.yaml", ["plan", "transfer", "{f}", "--to", "bench", "--out", "{d}/bench.yaml"]),
+    ("plan.yaml", ["plan", "transfer", "{f}", "--to", "bench", "--out", "{d}/bench.yaml", "--map", "{v}"]),
+    ("plan1.yaml", ["run", "{f}", "--out", "{d}", "--seed", "{v}"]),
+    ("recipe.yaml", ["run", "{f}", "--out", "{d}", "--limit", "0.2", "--seed", "{v}"]),
+    ("policy.yaml", ["run", "{f}", "--out", "{d}", "--limit", "0.2", "--deviate", "grasp-fail"]),
+    ("model.yaml", ["teach", "{f}", "--user", "anna", "--policies", "{d}", "--seed", "{v}"]),  # quits at once
 ]
 
 
@@ -178,11 +226,9 @@ def snapshot(folder: Path) -> dict[Path, bytes]:
 
 
 def located(line: str, path: str) -> bool:
-    """A message about ``path`` says where: ``FILE:LINE:COL: CODE:`` (or ``FILE: CODE:`` when
-    the file cannot be read at all)."""
-    rest = line[len(path):]
-    return bool(re.match(r":\d+:\d+: [A-Za-z0-9-]+: ", rest)
-                or re.match(r": (file-not-found|not-a-file|too-large): ", rest))
+    """A message about ``path`` says where: ``FILE:LINE:COL: CODE:`` (a problem with the file
+    as a whole, such as one that cannot be read, at ``1:1``)."""
+    return line.startswith(path) and bool(re.match(r":\d+:\d+: [A-Za-z0-9-]+: ", line[len(path):]))
 
 
 def check(template: list[str], kind: str, ops: list[tuple], values: list[str]) -> None:
@@ -211,10 +257,11 @@ def check(template: list[str], kind: str, ops: list[tuple], values: list[str]) -
 
         argv = [fill(w) for w in template]
         before = snapshot(folder)
-        status, out, err = call(argv, "\n".join(values + ["1", "u", "w", "f", "2", "q"]) + "\n")
+        in_cell = argv[0] == "teach" and "--no-sim" not in argv  # nothing carried out: quit at the prompt
+        status, out, err = call(argv, "q\n" if in_cell else "\n".join(values + ["1", "u", "w", "f", "2", "q"]) + "\n")
         assert status in (0, 1, 2), (argv, status, err)
         assert "Traceback" not in out + err, (argv, err)
-        for line in err.splitlines():
+        for line in err.splitlines() if status == 2 else ():  # bad input (1: the job's own findings)
             if line.startswith(str(target)) and not line.startswith(str(target) + "."):
                 assert located(line, str(target)), (argv, line)
         if status != 0:
@@ -274,7 +321,7 @@ def test_devices_and_pipes_are_refused_without_reading(tmp_path: Path) -> None:
     os.mkfifo(pipe)
     for path in (str(pipe), "/dev/zero"):
         status, _, err = call(["validate", path])
-        assert status == 2 and err.startswith(f"{path}: not-a-file: "), err
+        assert status == 2 and err.startswith(f"{path}:1:1: not-a-file: "), err
 
 
 def test_a_failed_command_leaves_the_output_it_would_have_replaced(tmp_path: Path) -> None:
@@ -291,3 +338,13 @@ def test_a_failed_command_leaves_the_output_it_would_have_replaced(tmp_path: Pat
         assert (status, err) == (2, f"{option}: bad-value: {existing} is a file; give a folder (it is made "
                                     "if needed)\n")
         assert existing.read_text() == "keep me"
+
+
+def test_a_simulated_command_prints_no_simulator_banner(cobot, tmp_path: Path) -> None:
+    """pybullet prints its build time on import and ``argv[0]=`` on connect, from native code
+    (so only a separate process shows it): the cell starts, and neither reaches the user."""
+    done = cobot("teach", "heater", "--user", "anna", "--policies", str(tmp_path), stdin="q\n")
+    assert done.returncode == 0, done.stderr
+    assert "nothing taught" in done.stdout
+    for text in (done.stdout, done.stderr):
+        assert "build time" not in text and "argv[0]=" not in text, text

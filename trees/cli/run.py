@@ -84,6 +84,20 @@ def file_kind(path: str) -> str:
     return str(kind.raw)
 
 
+def _plan_options(args: argparse.Namespace) -> None:
+    """A plan is validated by execution in the simulated cell with its seed, output folder and
+    (optionally) window; refuse the options that would do nothing there."""
+    given = [option for option, used in (("--symbolic", args.symbolic), ("--deviate", bool(args.deviate)),
+                                         ("--model", bool(args.model)),
+                                         ("--real-human", args.real_human),
+                                         ("--safety-samples", bool(getattr(args, "safety_samples", None))))
+             if used]
+    if given:
+        raise UsageError([Diagnostic(given[0], 0, 0, "unused-option",
+                                     f"{', '.join(given)}: a plan (kind: plan) is checked by execution in the "
+                                     "simulated cell, with --seed, --out and --gui only")])
+
+
 def make_world(model: Model, deviations: Sequence[str], *, symbolic: bool, seed: int, gui: bool,
                known: Sequence[str] = (), patience_s: float = ACTION_LIMIT_S,
                real_human: bool = False, safety_samples: Any = None) -> tuple[World, str]:
@@ -165,9 +179,14 @@ def run_episode(args: argparse.Namespace, *, quiet: bool = False,
                                      f"'{args.teacher}' is neither a teacher script nor '{runner.SHORTEST_PATH}'"
                                      + hint)])
     kind = file_kind(args.file)
+    if kind == "plan":
+        _plan_options(args)
     out.mkdir(parents=True, exist_ok=True)
     if kind == "plan":  # a learned assembly plan: validation by execution in the simulated cell
-        from skills.placement import run_plan_file
+        from skills.quiet import native_quiet
+
+        with native_quiet():  # pybullet's build-time banner
+            from skills.placement import run_plan_file
 
         return Episode(run_plan_file(args.file, seed=args.seed, out_dir=out, gui=args.gui))
     store = None
