@@ -24,6 +24,8 @@ class StaticCandidates:
         self._static_rejections: list[Rejection] | None = None  # built on first explain
         #: (class, roles) -> candidates that pass every model-level check
         self.viable: dict[Group, list[Candidate]] = {}
+        #: (class, roles, part, target) of every viable candidate
+        self.viable_keys: set[tuple[str, tuple[tuple[str, str], ...], str, str | None]] = set()
         self._enumerate()
 
     def _count_static(self) -> tuple[int, int, list[Rejection]]:
@@ -91,6 +93,7 @@ class StaticCandidates:
                     except Reject:
                         continue
                     group.append(cand)
+                    self.viable_keys.add((cls.name, roles, part, target))
 
     def static_rejections(self) -> list[Rejection]:
         """Every candidate that a fact of the model rules out, whatever the state (cached)."""

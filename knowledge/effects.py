@@ -13,7 +13,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 
 from knowledge.actions import _action_id
-from knowledge.model import CompositeAction, Model
+from knowledge.model import CompositeAction, Model, Step
 from knowledge.state import HELD, ProcessState
 
 
@@ -194,8 +194,7 @@ def simulate(model: Model, cand: Candidate, base: World, part_source: str | None
     for step in cls.steps:
         if trace is not None and step is not cls.steps[0]:
             trace.append(world.copy())
-        _step(model, cand, world, where, agents[step.role], step.do, step.part, step.onto, step.at,
-              agents.get(str(step.source)))
+        _step(model, cand, world, where, agents, step)
     if trace is not None:
         trace.append(world.copy())
     for t, holders in world.held.values():
@@ -210,9 +209,10 @@ def _holder(place: str | None) -> str | None:
     return place[len(HELD):] if place is not None and place.startswith(HELD) else None
 
 
-def _step(model: Model, cand: Candidate, world: World, where: dict[str, str], agent: str, do: str,
-          part: str | None, onto_ref: str | None, at: str | None, giver: str | None) -> None:
+def _step(model: Model, cand: Candidate, world: World, where: dict[str, str], agents: dict[str, str],
+          step: Step) -> None:
     """One atomic step's effect on ``world``; ``where`` (parameter -> place) follows it."""
+    agent, do, part, onto_ref, at = agents[step.role], step.do, step.part, step.onto, step.at
     obj = cand.obj(part) if part else None
     if do == "pick":
         assert part is not None and obj is not None
@@ -264,7 +264,7 @@ def _step(model: Model, cand: Candidate, world: World, where: dict[str, str], ag
             del world.held[agent]
         where[part] = where[onto_ref] = place
     elif do == "receive":
-        assert giver is not None
+        giver = agents[str(step.source)]
         if world.hand(agent) is not None:
             raise Reject("hand", f"{agent} already holds {world.hand(agent)}")
         item = world.held.get(giver)

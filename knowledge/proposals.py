@@ -205,7 +205,8 @@ class Engine:
             raise InfeasibleAction(action.id, "unknown action class")
         cand = Candidate(cls, action.roles, action.part, action.target)
         try:
-            check_static(self.model, cand)
+            if (cls.name, action.roles, action.part, action.target) not in self.candidates.viable_keys:
+                check_static(self.model, cand)  # raises: the model rules it out
             self._check_prerequisites(cand, state)
             world = simulate(self.model, cand, World.of(state), action.part_source, action.target_source)
         except Reject as r:

@@ -348,3 +348,14 @@ def test_a_simulated_command_prints_no_simulator_banner(cobot, tmp_path: Path) -
     assert "nothing taught" in done.stdout
     for text in (done.stdout, done.stderr):
         assert "build time" not in text and "argv[0]=" not in text, text
+
+
+def test_options_that_do_nothing_for_a_plan_are_refused(tmp_path: Path) -> None:
+    """A plan is checked by execution in the simulated cell: --symbolic (and the other options
+    of policies and recipes) would be ignored, so they are refused before anything runs."""
+    plan = tmp_path / "plan.yaml"
+    plan.write_text(PLAN1, encoding="utf-8")
+    for option in (["--symbolic"], ["--deviate", "grasp-fail"], ["--model", "heater"]):
+        status, _, err = call(["run", str(plan), "--out", str(tmp_path / "out"), *option])
+        assert status == 2 and err.startswith(f"{option[0]}: unused-option: "), err
+    assert not (tmp_path / "out").exists()
