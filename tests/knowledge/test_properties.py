@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -53,3 +55,23 @@ def test_parts_are_conserved_and_nothing_is_held_twice(choices: list[int]) -> No
         assert len(holders) == len(set(holders))
         parts = sorted(p for t, _ in state.objects for p in HEATER.components(t))
         assert parts == ["base", "heater", "ring", "tray"]
+
+
+
+@functools.cache
+def two_bases() -> Model:
+    from tests.knowledge.test_proposals import hand_up_model
+    return hand_up_model("{table: [base, base, heater, ring, tray]}")
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.integers(min_value=0, max_value=10_000), max_size=12))
+def test_parts_are_conserved_when_a_step_moves_an_object_the_next_one_uses(choices: list[int]) -> None:
+    """The two-base model whose collaborative action picks its target up before inserting onto
+    it (tests/knowledge/test_proposals.py): no part is made or lost on any walk."""
+    model = two_bases()
+    for state in walk(model, choices):
+        holders = [p for _, p in state.objects if p.startswith("held:")]
+        assert len(holders) == len(set(holders))
+        parts = sorted(p for t, _ in state.objects for p in model.components(t))
+        assert parts == ["base", "base", "heater", "ring", "tray"]
