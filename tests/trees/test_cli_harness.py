@@ -192,7 +192,10 @@ TEMPLATES: list[tuple[str, list[str]]] = [
     ("model.yaml", ["constraints", "{dir}", "--out", "{d}"]),
     ("model.yaml", ["demo", "--out", "{v}", "--seed", "-1"]),
     ("model.yaml", ["teach", "heater", "--user", "anna", "--policies", "{v}", "--seed", "-1"]),
-    # Past the argument checks: plan learning and transfer, and the simulated cell (tiny jobs).
+]
+
+#: Past the argument checks: plan learning and transfer, and the simulated cell (tiny jobs).
+PAST_CHECKS: list[tuple[str, list[str]]] = [
     ("symbols.yaml", ["plan", "learn", "--symbols", "{f}", "--out", "{d}/plan.yaml"]),
     ("symbols.yaml", ["plan", "learn", "--symbols", "{f}", "--out", "{d}/plan.yaml", "--root", "{v}"]),
     ("plan.yaml", ["plan", "transfer", "{f}", "--to", "bench", "--out", "{d}/bench.yaml"]),
@@ -202,6 +205,7 @@ TEMPLATES: list[tuple[str, list[str]]] = [
     ("policy.yaml", ["run", "{f}", "--out", "{d}", "--limit", "0.2", "--deviate", "grasp-fail"]),
     ("model.yaml", ["teach", "{f}", "--user", "anna", "--policies", "{d}", "--seed", "{v}"]),  # quits at once
 ]
+TEMPLATES += PAST_CHECKS
 
 
 def call(argv: list[str], stdin: str = "") -> tuple[int, str, str]:
@@ -274,6 +278,18 @@ def check(template: list[str], kind: str, ops: list[tuple], values: list[str]) -
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(st.sampled_from(TEMPLATES), st.lists(mutation, min_size=0, max_size=3), st.lists(value, min_size=3, max_size=3))
 def test_every_command_on_generated_input(case: tuple[str, list[str]], ops: list[tuple], values: list[str]) -> None:
+    kind, template = case
+    check(template, kind, ops, values)
+
+
+@pytest.mark.parametrize("case", PAST_CHECKS, ids=[" ".join(t[:2]) + f"-{i}" for i, (_, t) in enumerate(PAST_CHECKS)])
+@settings(max_examples=3, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(ops=st.lists(mutation, min_size=1, max_size=2), values=st.lists(value, min_size=3, max_size=3))
+def test_past_the_argument_checks_on_generated_input(case: tuple[str, list[str]], ops: list[tuple],
+                                                     values: list[str]) -> None:
+    """The commands that do real work (a plan learned or transferred, the simulated cell) get a
+    few mutated files each: the draw above rarely picks them among all templates."""
     kind, template = case
     check(template, kind, ops, values)
 
