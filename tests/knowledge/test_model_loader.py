@@ -156,7 +156,7 @@ def test_unknown_model_name() -> None:
 def test_missing_file() -> None:
     with pytest.raises(ModelError) as info:
         load_model("/nonexistent/model.yaml")
-    assert str(info.value) == "/nonexistent/model.yaml: file-not-found: cannot read the file: No such file or directory"
+    assert str(info.value) == "/nonexistent/model.yaml:1:1: file-not-found: cannot read the file: No such file or directory"
 
 
 KIND_CASES = [
@@ -169,6 +169,13 @@ KIND_CASES = [
     ("insert-onto-own-hand", "    target: object\n", "    target: {held_by: self}\n",
      "m.yaml:31:34: inconsistent: actions.pick_and_insert.steps[1].onto: role 'self' inserts onto 'target', which it "
      "holds itself; an insert goes onto an object on a surface or in another role's hand"),
+    # Where the object is after the earlier steps counts, not only how the parameter is declared.
+    ("insert-onto-what-it-picked", "      - {do: pick, part: part}\n", "      - {do: pick, part: target}\n",
+     "m.yaml:31:34: inconsistent: actions.pick_and_insert.steps[1].onto: role 'self' inserts onto 'target', which it "
+     "holds itself; an insert goes onto an object on a surface or in another role's hand"),
+    ("one-hand-two-objects", "    target: object\n", "    part: {held_by: self}\n    target: {held_by: self}\n",
+     "m.yaml:28:5: inconsistent: actions.pick_and_insert.target: part and target are both what role 'self' holds, "
+     "but a hand holds one object"),
 ]
 
 
