@@ -130,7 +130,7 @@ def read_recording(directory: str | Path) -> Recording:
     """Read and validate a recording folder (see the module docstring)."""
     folder = Path(directory)
     missing = [
-        Diagnostic(str(folder / name), 0, 0, "DEM001", f"missing file '{name}' in recording folder")
+        Diagnostic(str(folder / name), 1, 1, "DEM001", f"missing file '{name}' in recording folder")
         for name in (POSES_FILE, TIMES_FILE, META_FILE)
         if not (folder / name).is_file()
     ]
@@ -256,7 +256,7 @@ def _read_meta(path: Path) -> dict[str, tuple[int, str, int]]:
     if diagnostics:
         raise DemonstrationError(diagnostics)
     if not sensors:
-        raise DemonstrationError([Diagnostic(str(path), 0, 0, "DEM022", "meta.kvg names no sensors")])
+        raise DemonstrationError([Diagnostic(str(path), 1, 1, "DEM022", "meta.kvg names no sensors")])
     return sensors
 
 
@@ -265,7 +265,7 @@ def _read_text(path: Path) -> str:
         return path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as error:
         raise DemonstrationError(
-            [Diagnostic(str(path), 0, 0, "DEM001", f"cannot read file: {error}")]
+            [Diagnostic(str(path), 1, 1, "DEM001", f"cannot read file: {error}")]
         ) from None
 
 
@@ -323,7 +323,7 @@ def _read_poses(path: Path) -> FloatArray:
     if current is not None:
         _fail(path, first_line, 1, "DEM002", "frame opened with '[' is never closed with ']'")
     if not frames:
-        _fail(path, 0, 0, "DEM007", "poses.dat holds no frames")
+        _fail(path, 1, 1, "DEM007", "poses.dat holds no frames")
     return np.asarray(frames, dtype=float)
 
 

@@ -107,7 +107,7 @@ def load_reference(product: str, path: str | os.PathLike[str] | None = None) -> 
     """
     target = Path(path) if path is not None else reference_file()
     if target is None:
-        raise PlanError([Diagnostic(str(data.data_dir() / "chair_bench_constraints.yaml"), 0, 0, "PLN100",
+        raise PlanError([Diagnostic(str(data.data_dir() / "chair_bench_constraints.yaml"), 1, 1, "PLN100",
                                     f"the 3rdHand reference file is missing; set ${data.ENV_VAR} to the data folder")])
     root, diagnostics, display = load_file(target)
     if root is None:

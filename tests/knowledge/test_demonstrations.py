@@ -111,6 +111,7 @@ def test_meta_errors(tmp_path):
 
 def test_missing_files(tmp_path):
     assert _error(tmp_path).count("DEM001") == 3
+    assert f"{tmp_path / 'poses.dat'}:1:1: DEM001: missing file 'poses.dat'" in _error(tmp_path)
 
 
 @pytest.mark.parametrize("product", ["chair", "bench", "toolbox"])
