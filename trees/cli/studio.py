@@ -1,10 +1,12 @@
-"""``cobot studio``: teach a process by choosing, in a browser (see docs/studio.md)."""
+"""``cobot studio``: teach a process by choosing, or correct a plan, in a browser (see
+docs/studio.md)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from knowledge.errors import Diagnostic, UsageError
 from knowledge.model import Model
@@ -13,22 +15,28 @@ from trees.cli._common import get_model
 from trees.cli.teach import DEFAULT_POLICIES, make_executor, summary_text
 from trees.teaching import Executor
 
+if TYPE_CHECKING:
+    from trees.studio.plan_commands import Files
+
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
         "studio",
-        help="teach a process in the browser (a local web page)",
+        help="teach a process, or correct a plan, in the browser (a local web page)",
         description=(
             "Serve the teaching screen as a local web page: the state, the ranked proposals "
             "with their Q-values and steps left, the stage counts, why not, undo, mark final "
             "and quit, on the same session as `cobot teach`. The page is served on 127.0.0.1 "
             "only, with an access token in the printed link; one browser teaches, any other "
-            "one watches. The policy file is locked while the studio runs."
+            "one watches. The policy file is locked while the studio runs. Given a plan file "
+            "(kind: plan), the page corrects the plan instead: every edit is a `cobot plan edit` "
+            "command, written to the plan and appended to its edit list."
         ),
     )
-    p.add_argument("target", metavar="MODEL_OR_POLICY",
-                   help="an embedded model's name (e.g. heater), a model file (with --user), or "
-                        f"a policy file <model>.<teacher>{SUFFIX} to go on teaching")
+    p.add_argument("target", metavar="MODEL_OR_POLICY_OR_PLAN",
+                   help="an embedded model's name (e.g. heater), a model file (with --user), "
+                        f"a policy file <model>.<teacher>{SUFFIX} to go on teaching, or a plan "
+                        "file (kind: plan) to correct")
     p.add_argument("--user", metavar="NAME",
                    help="the teacher (required with a model; taken from a policy file's name)")
     p.add_argument("--policies", metavar="DIR", default=None,
@@ -45,7 +53,67 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                         "another one opens the studio to the network (with a warning)")
     p.add_argument("--port", type=int, default=8080,
                    help="the port (default 8080; the next free one if it is taken)")
+    p.add_argument("--log", metavar="EDITS",
+                   help="with a plan: the edit list (kind: plan-edits) the edits are appended to "
+                        "(default: PLAN's name with .edits.yaml, beside it)")
+    p.add_argument("--out", metavar="PLAN",
+                   help="with a plan: write the corrected plan here (default: in place)")
     p.set_defaults(func=run)
+
+
+def plan_files(args: argparse.Namespace) -> Files | None:
+    """The files of a plan studio when the target is a plan file, else None (and --log and
+    --out are refused: they belong to plans)."""
+    from trees.studio.plan_commands import Files
+
+    target = Path(args.target)
+    if target.suffix in (".yaml", ".yml") and target.is_file() and _kind(target) == "plan":
+        if args.user or args.real_human:
+            option = "--user" if args.user else "--real-human"
+            raise UsageError([Diagnostic(option, 0, 0, "not-for-plans",
+                                         f"{option} is for teaching; a plan file is corrected without it")])
+        log = Path(args.log) if args.log else target.with_name(target.name.rsplit(".", 1)[0] + ".edits.yaml")
+        for option, path in (("--log", log), ("--out", Path(args.out) if args.out else None)):
+            if path is not None and path.is_dir():
+                raise UsageError([Diagnostic(option, 0, 0, "bad-value", f"{path} is a folder; give a file name")])
+        from knowledge.plans import read_plan
+
+        read_plan(target)  # a bad plan: its diagnostics now, before anything is served
+        if log.exists():
+            from knowledge.plans import read_edits
+
+            read_edits(log)  # appended to: it must be an edit list
+        return Files(target, log, Path(args.out) if args.out else None)
+    for option in ("log", "out"):
+        if getattr(args, option):
+            raise UsageError([Diagnostic(f"--{option}", 0, 0, "not-for-teaching",
+                                         f"--{option} is for correcting a plan file (kind: plan)")])
+    return None
+
+
+def _kind(path: Path) -> str:
+    from knowledge.yamlio import load_file
+
+    root, _, _ = load_file(path)
+    node = root.get("kind") if root is not None and root.kind == "map" else None
+    return str(node.raw) if node is not None and node.kind == "scalar" else ""
+
+
+def run_plan(files: Files, args: argparse.Namespace) -> int:
+    from trees.studio.plan_app import PlanStudio
+
+    studio = PlanStudio(files, host=args.host, port=args.port)
+    url = studio.start()
+    if args.host not in ("127.0.0.1", "localhost", "::1"):
+        print(f"cobot studio: WARNING: listening on {args.host}: anyone on the network who has "
+              "the link can change this plan", file=sys.stderr)
+    print(f"cobot studio: correcting {files.plan}; edits appended to {files.log}", flush=True)
+    print(f"open {url}", flush=True)
+    words = studio.wait()
+    if studio.interrupted:
+        print("cobot studio: interrupted (every edit was written when it was made)", flush=True)
+    print(f"cobot studio: {words}", flush=True)
+    return 0
 
 
 def resolve(args: argparse.Namespace) -> tuple[Model, str, Path]:
@@ -81,6 +149,9 @@ def run(args: argparse.Namespace) -> int:
     if not 0 < args.port < 65536:
         raise UsageError([Diagnostic("--port", 0, 0, "bad-value",
                                      f"a port is 1-65535, not {args.port}")])
+    files = plan_files(args)
+    if files is not None:
+        return run_plan(files, args)
     model, teacher, directory = resolve(args)
     args.gui = False
     confirm = None

@@ -10,8 +10,6 @@ interrupted, which ends the session the same way: every step was saved when it w
 
 from __future__ import annotations
 
-import contextlib
-import io
 import os
 import threading
 import time
@@ -24,6 +22,7 @@ import filelock
 from knowledge.model import Model
 from knowledge.policy import PolicyStore, load_others, policy_path
 from trees.studio import gate as gates
+from trees.studio import server as servers
 from trees.studio.clients import TEACHING_TEXT, WATCHING_TEXT, Control
 from trees.studio.confirm import BrowserConfirm
 from trees.studio.deviation import PageTeacher
@@ -96,20 +95,8 @@ class Studio:
 
     def start(self) -> str:
         """Start serving; returns the link to open (with its token)."""
-        import viser
-
         assert self.session is not None, "open_session() first"
-        with gates.installed(self.gate), contextlib.redirect_stdout(io.StringIO()):
-            server = viser.ViserServer(host=self.host, port=self.port, label="cobot studio",
-                                       verbose=False)
-        try:
-            gates.check_in_place(self.gate)
-        except RuntimeError:
-            server.stop()
-            raise
-        server.request_share_url = _no_share  # type: ignore[method-assign]  # no tunnel out
-        server.gui.configure_theme(control_layout="fixed", control_width="large",
-                                   show_share_button=False, show_logo=False)
+        server = servers.open_server(self.gate, self.host, self.port)
         self.server = server
         server.on_client_connect(self._connected)
         server.on_client_disconnect(self._disconnected)
@@ -127,8 +114,7 @@ class Studio:
         self.runs = RunPanel(gui, self.session, self.worker, self.control, self.page_teacher,
                              symbolic=not hasattr(world, "cell"))
         self.worker.call(self.panel.refresh)
-        shown = "127.0.0.1" if self.host in ("0.0.0.0", "") else self.host
-        return f"http://{shown}:{server.get_port()}/?token={self.token}"
+        return servers.link(self.host, server, self.token)
 
     def _draw_cell(self, server: Any, world: Any) -> CellView:
         status = server.gui.add_markdown("", order=-0.5)
@@ -185,15 +171,10 @@ class Studio:
         if self.server is not None:
             self.server.flush()
             time.sleep(GOODBYE_S)  # let the browsers show the summary before the page goes
-            with contextlib.redirect_stdout(io.StringIO()):
-                self.server.stop()
+            servers.stop(self.server)
             self.server = None
         self.worker.close()
 
 
 def _banner(teaching: bool) -> str:
     return f"**{TEACHING_TEXT if teaching else WATCHING_TEXT}**"
-
-
-def _no_share(*args: Any, **kwargs: Any) -> None:
-    return None
