@@ -23,6 +23,8 @@ LOOSE_ROW_M = np.array([0.0, -0.4, 0.0])
 LOOSE_STEP_M = np.array([0.15, 0.0, 0.0])
 AXES_LENGTH_M = 0.05
 PART_SIZE_M = 0.03
+#: Where the camera starts, looking at the root [m].
+CAMERA_M = (0.45, -0.55, 0.4)
 
 
 def _se3(position: Any, wxyz: Any) -> Any:
@@ -74,6 +76,8 @@ class PlanScene:
         self.poses: dict[str, Any] = {}
         self.plan: Plan | None = None
         server.scene.set_up_direction("+z")
+        server.initial_camera.look_at = (0.0, -0.1, 0.0)
+        server.initial_camera.position = CAMERA_M
         server.scene.add_grid("/plan/grid", width=1.0, height=1.0, cell_size=0.05, position=(0.0, 0.0, -0.2))
 
     def draw(self, plan: Plan, selected: str | None) -> None:

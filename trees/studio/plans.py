@@ -15,6 +15,7 @@ decimals) go into an edit, as a person would type only those.
 from __future__ import annotations
 
 import math
+import shlex
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -101,6 +102,7 @@ class PlanPanel:
             self.move_to = gui.add_number("Move to step", 1, min=1, step=1)
             self.move_button = gui.add_button("Move the step", icon="arrows-sort")
             self.delete_button = gui.add_button("Delete the constraint", icon="trash", color="red")
+            self.preview = gui.add_markdown("")
         with gui.add_folder("New constraint", expand_by_default=False):
             self.new_child = gui.add_dropdown("Part", [NONE])
             self.new_parent = gui.add_dropdown("Fixed to", [NONE])
@@ -108,6 +110,7 @@ class PlanPanel:
             self.new_rotation = gui.add_text("Its rotation (w x y z)", "1 0 0 0")
             self.new_step = gui.add_number("At step", 1, min=1, step=1)
             self.create_button = gui.add_button("Create the constraint", icon="plus")
+            self.new_preview = gui.add_markdown("")
         with gui.add_folder("The edit list", expand_by_default=False):
             self.edit_list = gui.add_markdown("")
         self.finish_button = gui.add_button("Finish", icon="door-exit", color="red")
@@ -115,6 +118,9 @@ class PlanPanel:
                              (self.move_button, "reorder"), (self.delete_button, "delete"),
                              (self.create_button, "create"), (self.finish_button, "finish")):
             button.on_click(self._command(kind))
+        for field in (self.position, self.rotation, self.translation, self.turning, self.move_to,
+                      self.new_child, self.new_parent, self.new_position, self.new_rotation, self.new_step):
+            field.on_update(lambda event: self.worker.submit(self.show_preview))
         self.finished = False
 
     # -- on the session thread -----------------------------------------------------------------
@@ -142,6 +148,7 @@ class PlanPanel:
         log = self.files.log.read_text(encoding="utf-8") if self.files.log.exists() else "(no edits yet)"
         self.edit_list.content = f"`{self.files.log}`\n\n```yaml\n{log}\n```"
         self.scene.draw(plan, self.selected)
+        self.show_preview()
         self.status.content = (f"### Plan: {plan.product}\n\n{len(plan.steps)} steps, root `{plan.root}`; "
                                f"file `{self.files.out or self.files.plan}`; {len(self.applied)} edits on this page"
                                + (f"; no constraint: {', '.join(loose)}" if loose else ""))
@@ -165,6 +172,28 @@ class PlanPanel:
                                + "; the pose is in the parent's frame (drag the handle in the 3D view, or type it); "
                                "the free ranges are -x +x -y +y -z +z")
 
+    def show_preview(self) -> None:
+        """Say what each button would run with the values the studio holds now (session
+        thread): the page's echo of what was typed, before anything is written."""
+        if self.finished:
+            return
+        lines = []
+        kinds = (("adjust", "Set the pose"), ("dof", "Set the degrees of freedom"), ("reorder", "Move the step"))
+        if self.selected is not None and self.plan.constraint(self.selected) is not None:
+            for kind, label in kinds:
+                lines.append(f"{label}: {self._preview_of(kind)}")
+        self.preview.content = "\n\n".join(f"- {line}" for line in lines)
+        self.new_preview.content = f"- Create the constraint: {self._preview_of('create')}"
+
+    def _preview_of(self, kind: str) -> str:
+        try:
+            argv = self._argv(kind)
+        except ValueError as error:
+            return f"not yet: {error}"
+        if argv is None:
+            return "no change"
+        return "`" + shlex.join(argv[argv.index(kind):]) + "`"
+
     def run(self, kind: str, child: str | None) -> None:
         """Carry out one command of the page (session thread)."""
         if self.finished:
@@ -173,6 +202,7 @@ class PlanPanel:
             self.selected = child
             self.message.content = ""
             self._show_selected()
+            self.show_preview()
             self.scene.draw(self.plan, self.selected)
             return
         if kind == "finish":

@@ -65,12 +65,14 @@ def test_a_plan_corrected_in_the_browser_gives_the_command_lines_files(
     page.click(re.compile(r"1\. /chair/leg1 on /chair/seating \(turns about y\)"))
     page.wait_for("Step 1: /chair/leg1 on /chair/seating")
     _type(browser, "Position [m]", "0.12")
+    page.wait_for("Set the pose: adjust /chair/leg1 --position 0.12 0.00131 0.11524")  # the studio has it
     page.click("Set the pose")
     page.wait_for("adjust /chair/leg1 --position 0.12 0.00131 0.11524")
 
     page.click(re.compile(r"2\. /chair/leg2 on .*"))
     page.wait_for("Step 2: /chair/leg2 on")
     _type(browser, "Free rotation [rad]", "0 0 0 0 -1.5 1.5")
+    page.wait_for("Set the degrees of freedom: dof /chair/leg2 --rotation 0 0 0 0 -1.5 1.5")
     page.click("Set the degrees of freedom")
     page.wait_for("dof /chair/leg2 --rotation 0 0 0 0 -1.5 1.5")
     browser.save_screenshot(str(shots / "studio-plan.png"))
@@ -78,6 +80,7 @@ def test_a_plan_corrected_in_the_browser_gives_the_command_lines_files(
     page.click(re.compile(r"5\. /chair/back on .*"))
     page.wait_for("Step 5: /chair/back on")
     _type(browser, "Move to step", "1")
+    page.wait_for("Move the step: reorder /chair/back 0")
     page.click("Move the step")
     page.wait_for("reorder /chair/back 0")
     page.wait_for(re.compile(r"1\. /chair/back on /chair/seating \(rigid\)"))
@@ -92,15 +95,20 @@ def test_a_plan_corrected_in_the_browser_gives_the_command_lines_files(
     browser.find_element(By.XPATH, "//*[normalize-space(text())='New constraint']").click()
     _type(browser, "Its position [m]", "0.115 0 -0.115")
     _type(browser, "Its rotation (w x y z)", "0 0 0 0")
+    create = "Create the constraint: create /chair/leg4 --parent /chair/seating --index 4 --position 0.115 0 -0.115"
+    page.wait_for(create + " --quaternion 0 0 0 0")
     page.click("Create the constraint")
     page.wait_for("Refused: --quaternion")  # the command line's own check, and nothing written
     assert read_plan(plan).constraint("/chair/leg4") is None
     _type(browser, "Its rotation (w x y z)", "0 1 0 0")
+    page.wait_for(create + " --quaternion 0 1 0 0")
     page.click("Create the constraint")
     page.wait_for("create /chair/leg4 --parent /chair/seating --index 4 --position 0.115 0 -0.115")
     page.wait_for("5 steps, root /chair/seating; file")
     browser.find_element(By.XPATH, "//*[normalize-space(text())='The edit list']").click()
     page.wait_for("kind: plan-edits")
+    listing = browser.find_element(By.XPATH, "//pre[contains(., 'kind: plan-edits')]")
+    browser.execute_script("arguments[0].scrollIntoView({block: 'end'})", listing)
     browser.save_screenshot(str(shots / "studio-plan-edits.png"))
     page.click("Finish")
     page.wait_for("Finished.")
