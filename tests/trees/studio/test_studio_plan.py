@@ -140,3 +140,26 @@ def test_a_dragged_pose_is_read_in_the_parents_frame():
     moved = poses["/chair/leg1"].translation() + (0.01, 0.0, 0.0)
     position, _ = in_parent_frame(plan, poses, "/chair/leg1", moved, poses["/chair/leg1"].rotation().wxyz)
     assert abs(position[0] - plan.constraint("/chair/leg1").position_m[0] - 0.01) < 1e-9  # root frame = world
+
+
+def test_the_plan_studio_names_what_is_wrong(capsys: Any, tmp_path: Path):
+    from trees.cli import main
+
+    plan = shutil.copy(CHAIR, tmp_path / "chair.yaml")
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("kind: plan\nversion: 1\nproduct: chair\n")
+    (tmp_path / "folder").mkdir()
+    cases = [
+        ([str(plan), "--user", "anna"], "--user: not-for-plans: --user is for teaching"),
+        ([str(plan), "--log", str(tmp_path / "folder")], "--log: bad-value:"),
+        ([str(plan), "--log", str(CHAIR)], "expected 'kind: plan-edits', got 'plan'"),
+        ([str(broken)], f"{broken}:1:1: missing-key: root: the plan needs a key 'root'"),
+        (["heater", "--user", "anna", "--log", str(tmp_path / "e.yaml")], "--log: not-for-teaching:"),
+    ]
+    for args, message in cases:
+        assert main(["studio", *args, "--port", str(free_port())]) == 2, args
+        err = capsys.readouterr().err
+        assert message in err, (args, err)
+        assert "Traceback" not in err
+    assert Path(plan).read_bytes() == CHAIR.read_bytes()
+    assert not (tmp_path / "chair.edits.yaml").exists()
