@@ -6,14 +6,22 @@ teaches on the page, :class:`~trees.studio.deviation.PageTeacher`, or the built-
 shortest-path teacher does), on the session thread, writing its folder under the
 policy directory's ``runs/``: the browser chooses the seed and the deviation, never a path.
 The policy file is not changed by a run (the runner learns into its copy in the run folder).
-The page shows the report, the timeline of both agents and the tree with the statuses it
-ended in (the run's own dumps).
+While the run goes, the lines ``cobot run`` prints as it goes (each action of either agent
+started, done or failed, each deviation and how it was resolved) appear on the page as they
+come (:class:`LiveLines`, also still printed on the studio's terminal).  After it, the page
+shows the report, the timeline of both agents and the tree with the statuses it ended in (the
+run's own dumps).
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
+import re
+import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 import imageio.v3 as iio
 import numpy as np
@@ -30,6 +38,36 @@ NO_DEVIATION = "none"
 #: Who teaches at a deviation: the person on the page, or the built-in shortest-path teacher.
 ON_THE_PAGE = "on this page"
 TEACHERS = (ON_THE_PAGE, runner.SHORTEST_PATH)
+
+
+#: A line of a run's progress (trees.runner.log.progress_line): it starts with the sim time.
+PROGRESS = re.compile(r"^ *\d+\.\d\d s  ")
+#: How many of a run's latest lines the page shows while it runs.
+LIVE_LINES = 40
+
+
+class LiveLines(io.TextIOBase):
+    """A text stream that hands every complete line to ``on_line`` and copies what is written
+    to ``echo`` (the terminal)."""
+
+    def __init__(self, on_line: Callable[[str], None], echo: TextIO | None):
+        super().__init__()
+        self.on_line = on_line
+        self.echo = echo
+        self._partial = ""
+
+    def write(self, text: str) -> int:
+        if self.echo is not None:
+            self.echo.write(text)
+        lines = (self._partial + text).split("\n")
+        self._partial = lines.pop()
+        for line in lines:
+            self.on_line(line)
+        return len(text)
+
+    def flush(self) -> None:
+        if self.echo is not None:
+            self.echo.flush()
 
 
 def run_folder(policy: Path, seed: int, deviation: str) -> Path:
@@ -57,6 +95,8 @@ class RunPanel:
             self.chosen = gui.add_markdown("")
             self.start = gui.add_button("Start the run", icon="player-play")
             self.report = gui.add_markdown("")
+            with gui.add_folder("The run as it goes"):
+                self.live = gui.add_markdown("")
             self.timeline = gui.add_image(np.zeros((1, 1, 3), dtype=np.uint8), label="Timeline",
                                           visible=False)
             with gui.add_folder("The tree after the run (statuses)", expand_by_default=False):
@@ -93,6 +133,18 @@ class RunPanel:
         if self._allowed(event):
             self.worker.submit(self.run, int(self.seed.value), self.deviation)
 
+    def _line(self, line: str) -> None:
+        """One line of the running run's output (session thread): shown at once."""
+        if PROGRESS.match(line) is None:  # the report and the rest: shown when the run ends
+            return
+        self.lines.append(line.rstrip())
+        self.live.content = self._live_text(finished=False)
+
+    def _live_text(self, *, finished: bool) -> str:
+        shown = self.lines[-LIVE_LINES:]
+        head = "Finished." if finished else "Running; the latest lines:"
+        return f"{head}\n\n```text\n" + "\n".join(shown) + "\n```" if shown else head
+
     def run(self, seed: int, deviation: str) -> int | None:
         """Run the policy file as it is now (session thread); the exit status, None if not run."""
         policy = self.session.path
@@ -107,14 +159,18 @@ class RunPanel:
         argv += ["--symbolic"] if self.symbolic else []
         argv += [] if deviation == NO_DEVIATION else ["--deviate", deviation]
         args = run_command.parse_args(argv)  # cobot run's own defaults for everything else
+        self.lines: list[str] = []
+        self.live.content = ""
         try:
-            status = run_command.run(args, self.page_teacher if self.teacher == ON_THE_PAGE else None)
+            with contextlib.redirect_stdout(LiveLines(self._line, sys.stdout)):
+                status = run_command.run(args, self.page_teacher if self.teacher == ON_THE_PAGE else None)
         except InputError as error:
             self.report.content = "**The run could not start:**\n\n" + "\n\n".join(
                 str(d) for d in error.diagnostics)
             return None
         finally:
             self.start.disabled = False
+        self.live.content = self._live_text(finished=True)
         verdict = "the final state was reached" if status == 0 else "the final state was not reached"
         report = (out / "report.txt").read_text()
         self.report.content = (f"**Run finished: {verdict}** (seed {seed}, deviation {deviation}); "

@@ -204,6 +204,12 @@ def test_teach_the_heater_by_clicking(heater: RunningStudio, browser: Any, shots
     page.click("Start the run")
     # the grasp fails: the run asks for the next step here, on the page
     body = page.wait_for("The run has left the taught path.")
+    # the run's lines so far are on the page while it waits for the teacher here
+    body = page.wait_for(re.compile(r"Running; the latest lines:.*DEVIATION 1: ", re.S))
+    assert "Run finished" not in body
+    live = browser.find_element(By.XPATH, "//pre[contains(., 'DEVIATION 1: ')]")
+    browser.execute_script("arguments[0].scrollIntoView({block: 'center'})", live)
+    browser.save_screenshot(str(shots / "studio-run-live.png"))
     assert "Step 1: on fixture: base; on table: heater, ring, tray" in body
     browser.save_screenshot(str(shots / "studio-deviation.png"))
     page.click("Why not? (during the run)")

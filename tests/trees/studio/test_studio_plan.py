@@ -21,6 +21,9 @@ from knowledge.plans import read_plan
 from trees.studio.plan_scene import in_parent_frame, world_poses
 
 CHAIR = ROOT / "recipes" / "chair.yaml"
+#: How long to wait for the studio's echo of a typed value before typing it again [s] (a
+#: bound on a busy machine, not a timing test).
+ECHO_S = 20.0
 
 #: The edits, as a person types them on the command line.
 COMMANDS = [
@@ -33,17 +36,20 @@ COMMANDS = [
 ]
 
 
-def _type(browser: Any, label: str, text: str, nth: int = 1) -> None:
-    """Type ``text`` into the ``nth`` input after the label (once it can be typed into)."""
+def _type(browser: Any, label: str, text: str, shows: str) -> None:
+    """Type ``text`` into the input after the label until the page ``shows`` that the studio
+    holds it (viser echoes a field's first keystrokes back; on a busy machine the echo can
+    overwrite what was typed after them, and a person would then type it again)."""
     deadline = time.monotonic() + WAIT_S
     while True:
         try:
-            field = browser.find_element(By.XPATH, f"//*[contains(text(), '{label}')]/following::input[{nth}]")
+            field = browser.find_element(By.XPATH, f"//*[contains(text(), '{label}')]/following::input[1]")
             browser.execute_script("arguments[0].scrollIntoView({block: 'center'})", field)
             field.send_keys(Keys.CONTROL, "a")
             field.send_keys(text, Keys.TAB)
+            Page(browser).wait_for(shows, timeout=ECHO_S)
             return
-        except WebDriverException:  # not there yet, or still unfolding
+        except (WebDriverException, AssertionError):  # not there yet, still unfolding, or overwritten
             if time.monotonic() > deadline:
                 raise
             time.sleep(0.3)
@@ -64,23 +70,21 @@ def test_a_plan_corrected_in_the_browser_gives_the_command_lines_files(
 
     page.click(re.compile(r"1\. /chair/leg1 on /chair/seating \(turns about y\)"))
     page.wait_for("Step 1: /chair/leg1 on /chair/seating")
-    _type(browser, "Position [m]", "0.12")
-    page.wait_for("Set the pose: adjust /chair/leg1 --position 0.12 0.00131 0.11524")  # the studio has it
+    _type(browser, "Position [m]", "0.12", "Set the pose: adjust /chair/leg1 --position 0.12 0.00131 0.11524")
     page.click("Set the pose")
     page.wait_for("adjust /chair/leg1 --position 0.12 0.00131 0.11524")
 
     page.click(re.compile(r"2\. /chair/leg2 on .*"))
     page.wait_for("Step 2: /chair/leg2 on")
-    _type(browser, "Free rotation [rad]", "0 0 0 0 -1.5 1.5")
-    page.wait_for("Set the degrees of freedom: dof /chair/leg2 --rotation 0 0 0 0 -1.5 1.5")
+    _type(browser, "Free rotation [rad]", "0 0 0 0 -1.5 1.5",
+          "Set the degrees of freedom: dof /chair/leg2 --rotation 0 0 0 0 -1.5 1.5")
     page.click("Set the degrees of freedom")
     page.wait_for("dof /chair/leg2 --rotation 0 0 0 0 -1.5 1.5")
     browser.save_screenshot(str(shots / "studio-plan.png"))
 
     page.click(re.compile(r"5\. /chair/back on .*"))
     page.wait_for("Step 5: /chair/back on")
-    _type(browser, "Move to step", "1")
-    page.wait_for("Move the step: reorder /chair/back 0")
+    _type(browser, "Move to step", "1", "Move the step: reorder /chair/back 0")
     page.click("Move the step")
     page.wait_for("reorder /chair/back 0")
     page.wait_for(re.compile(r"1\. /chair/back on /chair/seating \(rigid\)"))
@@ -93,15 +97,13 @@ def test_a_plan_corrected_in_the_browser_gives_the_command_lines_files(
 
     # a new constraint for the part left without one; first with a rotation that is none
     browser.find_element(By.XPATH, "//*[normalize-space(text())='New constraint']").click()
-    _type(browser, "Its position [m]", "0.115 0 -0.115")
-    _type(browser, "Its rotation (w x y z)", "0 0 0 0")
     create = "Create the constraint: create /chair/leg4 --parent /chair/seating --index 4 --position 0.115 0 -0.115"
-    page.wait_for(create + " --quaternion 0 0 0 0")
+    _type(browser, "Its position [m]", "0.115 0 -0.115", create)
+    _type(browser, "Its rotation (w x y z)", "0 0 0 0", create + " --quaternion 0 0 0 0")
     page.click("Create the constraint")
     page.wait_for("Refused: --quaternion")  # the command line's own check, and nothing written
     assert read_plan(plan).constraint("/chair/leg4") is None
-    _type(browser, "Its rotation (w x y z)", "0 1 0 0")
-    page.wait_for(create + " --quaternion 0 1 0 0")
+    _type(browser, "Its rotation (w x y z)", "0 1 0 0", create + " --quaternion 0 1 0 0")
     page.click("Create the constraint")
     page.wait_for("create /chair/leg4 --parent /chair/seating --index 4 --position 0.115 0 -0.115")
     page.wait_for("5 steps, root /chair/seating; file")
