@@ -44,7 +44,7 @@ SUMMARIES: dict[str, str] = {
     "demo": "teach, compile and run the heater example with a deviation; every artefact in --out",
     "constraints": "detect rigid constraints (grasps, joined parts) in a motion-capture recording",
     "plan": "learn, correct, transfer and show assembly plans",
-    "studio": "teach a process in the browser (a local web page)",
+    "studio": "teach a process, or correct a plan, in the browser (a local web page)",
 }
 
 
