@@ -165,3 +165,27 @@ def first_blocked_step(steps: Sequence[Footprint], running: Iterable[Footprint])
         if any(step.conflicts(other) for other in busy):
             return i
     return None
+
+
+def trailing_motions(dos: Sequence[str], steps: Sequence[Footprint]) -> frozenset[int]:
+    """The steps of one action that are an agent's *trailing motions*: a ``move_to`` that
+    takes and adds no object, after which that agent only makes such moves in the action
+    (the robot's return home after a handover)."""
+    out: set[int] = set()
+    for j, fp in enumerate(steps):
+        later = [k for k in range(j, len(steps)) if steps[k].agents == fp.agents]
+        if all(dos[k] == "move_to" and not steps[k].objects for k in later):
+            out.add(j)
+    return frozenset(out)
+
+
+def step_order(dos: Sequence[str], steps: Sequence[Footprint]) -> tuple[tuple[int, ...], ...]:
+    """For each step of one action (its atomic classes ``dos`` and footprints ``steps``, in
+    the model's order), the earlier steps of the action it must follow: all of them except
+    another agent's trailing motion (:func:`trailing_motions`) that does not conflict with
+    it.  So the person inserts the ring as soon as the robot has released it, while the
+    robot returns home; every other step keeps the model's order (a handover is a script)."""
+    free = trailing_motions(dos, steps)
+    return tuple(tuple(j for j in range(i) if not (j in free and steps[j].agents != fp.agents
+                                                   and not steps[j].conflicts(fp)))
+                 for i, fp in enumerate(steps))

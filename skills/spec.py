@@ -24,6 +24,7 @@ from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from knowledge.independence import step_footprints, step_order
 from knowledge.model import Model
 from knowledge.proposals import Action, StepState, engine_for
 from knowledge.state import HELD, ProcessState
@@ -130,6 +131,9 @@ class StepSpec:
     pre: tuple[Condition, ...]
     hold: tuple[Condition, ...]
     post: tuple[Condition, ...]
+    #: the earlier steps of the action this one follows (``knowledge.independence.step_order``:
+    #: all of them but another agent's trailing motion)
+    follows: tuple[int, ...] = ()
 
     @property
     def name(self) -> str:
@@ -190,6 +194,7 @@ def describe_skill(model: Model, state: ProcessState, action: Action) -> SkillSp
     agents = dict(action.roles)
     trace = [StepState(state.objects), *engine.step_states(state, action)]
     steps = []
+    order = step_order([s.do for s in cls.steps], step_footprints(engine, state, action))
     for i, step in enumerate(cls.steps):
         before, after = trace[i], trace[i + 1]
         agent = agents[step.role]
@@ -222,7 +227,7 @@ def describe_skill(model: Model, state: ProcessState, action: Action) -> SkillSp
         if not removed and hb is not None:
             hold.append(holds(agent, hb))
         steps.append(StepSpec(i, agent, atype, step.do, obj, source, onto, onto_place, at, giver,
-                              before, after, tuple(pre), tuple(hold), tuple(post)))
+                              before, after, tuple(pre), tuple(hold), tuple(post), order[i]))
     prerequisite = Prerequisite(
         f"{' and '.join(action.agents)} ready for {action.name.replace('_', ' ')}?",
         action.name, action.roles, cls.after)

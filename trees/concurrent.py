@@ -340,7 +340,7 @@ def compile_recipe_lanes(recipe: Recipe) -> py_trees.composites.Parallel:
             footprint = action_footprint(engine, state, action)
         except Exception as error:  # the recipe loader has checked feasibility already
             raise CompileError([Diagnostic("recipe", 0, 0, "infeasible-action", f"{action.id}: {error}")]) from None
-        entry = schedule.add(action, footprint)
+        entry = schedule.add(action, footprint, steps=step_footprints(engine, state, action))
         lanes[action.agents[0]].extend([AwaitTurn(schedule, entry),
                                         scheduled_skill_tree(model, state, action, schedule, entry)])
         state = engine.apply(state, action)

@@ -21,7 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import py_trees
-from py_trees.common import Status
+from py_trees.common import ParallelPolicy, Status
 
 from knowledge.independence import Footprint, action_footprint, step_footprints
 from knowledge.model import Model
@@ -45,10 +45,20 @@ class Entry:
     action: Action
     footprint: Footprint
     status: str = PENDING
+    steps: tuple[Footprint, ...] = ()  #: the footprints of its steps, in the model's order
+    done: set[int] = field(default_factory=set)  #: the steps that have finished
 
     @property
     def agents(self) -> frozenset[str]:
         return frozenset(self.action.agents)
+
+    def left(self) -> Footprint:
+        """What the entry still takes or changes: while it is pending or running, the union
+        of its steps that have not finished (all of it without step footprints); once it
+        failed, all of it (what it did is not known)."""
+        if self.status == FAILED or not self.steps:
+            return self.footprint
+        return Footprint.union(fp for i, fp in enumerate(self.steps) if i not in self.done)
 
     @property
     def finished(self) -> bool:
@@ -67,8 +77,9 @@ class Schedule:
     teacher: str | None = None
     base: ProcessState | None = None  #: the state last perceived with nothing running
 
-    def add(self, action: Action, footprint: Footprint, status: str = PENDING) -> Entry:
-        entry = Entry(len(self.entries), action, footprint, status)
+    def add(self, action: Action, footprint: Footprint, status: str = PENDING,
+            steps: tuple[Footprint, ...] = ()) -> Entry:
+        entry = Entry(len(self.entries), action, footprint, status, steps)
         self.entries.append(entry)
         return entry
 
@@ -79,17 +90,20 @@ class Schedule:
         return [e for e in self.entries if e.status == RUNNING]
 
     def busy(self, agent: str) -> Entry | None:
-        """The running entry that binds ``agent``, if any."""
-        return next((e for e in self.running() if agent in e.agents), None)
+        """The running entry that still has a step of ``agent`` to do, if any."""
+        return next((e for e in self.running() if agent in e.left().agents), None)
 
     def blockers(self, n: int, footprint: Footprint) -> list[Entry]:
-        """The entries before ``n``, unfinished or failed, whose footprint conflicts with ``footprint``."""
+        """The entries before ``n``, unfinished or failed, whose steps still to do conflict
+        with ``footprint``."""
         return [e for e in self.entries
-                if e.n < n and e.status not in (DONE, RETIRED) and e.footprint.conflicts(footprint)]
+                if e.n < n and e.status not in (DONE, RETIRED) and e.left().conflicts(footprint)]
 
     def agent_blockers(self, n: int, agents: frozenset[str]) -> list[Entry]:
-        """The entries before ``n``, unfinished or failed, that share one of ``agents``."""
-        return [e for e in self.entries if e.n < n and e.status not in (DONE, RETIRED) and e.agents & agents]
+        """The entries before ``n``, unfinished or failed, with a step still to do for one of
+        ``agents``."""
+        return [e for e in self.entries
+                if e.n < n and e.status not in (DONE, RETIRED) and e.left().agents & agents]
 
     def retire(self) -> None:
         """A deviation is resolved: the failed entries no longer block what comes after them."""
@@ -120,11 +134,29 @@ class ScheduledAction(py_trees.composites.Sequence):
         self.spec = spec
         self.schedule = schedule
         self.footprint = footprint
+        self.steps = steps
         self.entry = entry
         self._fixed = entry is not None
+        gated = [GatedStep(step, self, fp) for step, fp in zip(spec.steps, steps, strict=True)]
+        # A step that a later step need not follow (another agent's trailing motion) runs in
+        # its own branch beside the rest of the action.
+        released = [i for i, _ in enumerate(spec.steps)
+                    if any(i not in later.follows for later in spec.steps[i + 1:])]
         children: list[py_trees.behaviour.Behaviour] = [GatedPrerequisite(self)]
-        children.extend(GatedStep(step, self, fp) for step, fp in zip(spec.steps, steps, strict=True))
-        children.append(RecordAction(spec.action))
+        if not released:
+            children.extend(gated)
+            children.append(RecordAction(spec.action))
+        else:
+            work = [g for i, g in enumerate(gated) if i not in released]
+            branches = [py_trees.composites.Sequence(f"{spec.action.id}: the work", memory=True,
+                                                     children=[*work, RecordAction(spec.action)])]
+            for agent in dict.fromkeys(spec.steps[i].agent for i in released):
+                moves = [gated[i] for i in released if spec.steps[i].agent == agent]
+                branches.append(py_trees.composites.Sequence(f"{spec.action.id}: {agent} moves on",
+                                                             memory=True, children=moves))
+            children.append(py_trees.composites.Parallel(
+                f"{spec.action.id}: side by side", policy=ParallelPolicy.SuccessOnAll(synchronise=True),
+                children=branches))
         super().__init__(spec.action.id, memory=True, children=children)
 
     @property
@@ -134,7 +166,7 @@ class ScheduledAction(py_trees.composites.Sequence):
     def initialise(self) -> None:
         super().initialise()
         if not self._fixed:
-            self.entry = self.schedule.add(self.spec.action, self.footprint)
+            self.entry = self.schedule.add(self.spec.action, self.footprint, steps=self.steps)
             self.schedule.projected = self.spec.expected
         assert self.entry is not None
         self.entry.status = RUNNING
@@ -186,7 +218,9 @@ class GatedPrerequisite(PrerequisiteGuard):
 
 
 class GatedStep(StepSkill):
-    """An atomic step that starts only when no earlier unfinished action conflicts with it."""
+    """An atomic step that starts only when the steps of its action that it follows
+    (``StepSpec.follows``) have finished and no earlier unfinished action still has a step to
+    do that conflicts with it."""
 
     def __init__(self, spec: StepSpec, owner: ScheduledAction, footprint: Footprint):
         super().__init__(spec)
@@ -194,11 +228,20 @@ class GatedStep(StepSkill):
         self.footprint = footprint
 
     def update(self) -> Status:
+        entry = self.owner.entry
+        assert entry is not None
         if self._phase == "pre":
+            missing = [j for j in self.spec.follows if j not in entry.done]
+            if missing:
+                self.feedback_message = f"waiting for {self.owner.spec.steps[missing[0]].name}"
+                return Status.RUNNING
             verdict = _wait_or_fail(self, self.owner.schedule.blockers(self.owner.n, self.footprint))
             if verdict is not None:
                 return verdict
-        return super().update()
+        status = super().update()
+        if status == Status.SUCCESS:
+            entry.done.add(self.spec.index)
+        return status
 
 
 def scheduled_skill_tree(model: Model, state: ProcessState, action: Action, schedule: Schedule,

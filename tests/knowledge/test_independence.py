@@ -13,6 +13,8 @@ from knowledge.independence import (
     independent,
     independent_pairs,
     step_footprints,
+    step_order,
+    trailing_motions,
     why_dependent,
 )
 from knowledge.model import Model, load_model
@@ -108,3 +110,32 @@ def test_footprints_that_do_not_conflict_commute(model: Model, choices: list[int
                     assert commute(engine, state, a, b), (state.key, a.id, b.id)
                     assert first_blocked_step(step_footprints(engine, state, b), [fa]) is None
         state = engine.apply(state, actions[c % len(actions)])
+
+
+def _order(model: Model, state: ProcessState, action_id: str) -> tuple[tuple[int, ...], ...]:
+    engine = engine_for(model)
+    action = engine.action(state, action_id)
+    dos = [s.do for s in model.composite[action.name].steps]
+    return step_order(dos, step_footprints(engine, state, action))
+
+
+def test_a_trailing_return_home_need_not_finish_before_the_other_agent_goes_on() -> None:
+    s = _state(HEATER, "human:pick_and_place:base:fixture", "robot:pick_and_insert:heater:base",
+               "robot:pick_and_hold:ring")
+    # move_to handover, receive, release, move_to home, insert: the person inserts the ring
+    # once the robot has released it, while the robot returns home.
+    order = _order(HEATER, s, "robot+human:handover_and_insert:ring:heater+base")
+    assert order == ((), (0,), (0, 1), (0, 1, 2), (0, 1, 2))
+    engine = engine_for(HEATER)
+    action = engine.action(s, "robot+human:handover_and_insert:ring:heater+base")
+    steps = step_footprints(engine, s, action)
+    assert trailing_motions(["move_to", "receive", "release", "move_to", "insert"], steps) == {3}
+    # Moving to the handover is not trailing: the robot still releases after it.
+    assert 0 not in trailing_motions(["move_to", "receive", "release", "move_to", "insert"], steps)
+    # A trailing motion that conflicts with the later step is still waited for.
+    blocked = [*steps[:3], steps[3].union([steps[3], steps[4]]), steps[4]]
+    assert step_order(["move_to", "receive", "release", "move_to", "insert"], blocked)[4] == (0, 1, 2, 3)
+    # Actions without such a motion keep the model's order: the robot's hold is not one.
+    for aid in ("human:pick_and_place:base:fixture", "robot:pick_and_hold:ring"):
+        order = _order(HEATER, ProcessState.initial(HEATER), aid)
+        assert order == tuple(tuple(range(i)) for i in range(len(order)))

@@ -66,6 +66,12 @@ def test_recipe_lanes_overlap_where_the_parts_allow() -> None:
     # The robot takes the heater while the person seats the base, and inserts it only then.
     assert pick.start_s < place.end_s  # type: ignore[operator]
     assert insert.start_s >= place.end_s  # type: ignore[operator]
+    # The person inserts the ring once the robot has released it, while the robot returns
+    # home (its trailing motion); the record of the handover does not wait for it either.
+    release, home, ring = (jobs["robot release"], jobs["robot move_to at home"],
+                           jobs["human insert ring onto heater+base"])
+    assert ring.start_s == home.start_s == release.end_s
+    assert ring.action == home.action == "robot+human:handover_and_insert:ring:heater+base"
     assert _no_conflicting_overlap(result) > 0
     report = cycle_report(result)
     assert report["both_s"] > 0
@@ -74,6 +80,8 @@ def test_recipe_lanes_overlap_where_the_parts_allow() -> None:
     assert report["lower_bound_s"] == sequential["lower_bound_s"] <= report["cycle_s"]
     assert report["bound_chain"][:3] == ["human pick base", "human place base at fixture",
                                         "robot insert heater onto base"]
+    assert "robot move_to at home" not in report["bound_chain"]
+    assert "human insert ring onto heater+base" in report["bound_chain"]
 
 
 def _policy_run(tmp_path: Path, kinds: list[str], name: str = "run.jsonl") -> tuple[Any, ConcurrentPolicyTree, Any]:

@@ -5,8 +5,10 @@ reached the final state the step cut off by its end (still running, or halted by
 check: its work is done).  A step depends on
 
 - the previous step of the same agent (one hand, one step at a time);
-- the previous step of the same action (an action's steps run in the model's order: a
-  handover is a script);
+- the earlier steps of the same action that it follows (``StepSpec.follows``,
+  :func:`knowledge.independence.step_order`: an action's steps run in the model's order, a
+  handover is a script, except that another agent's trailing motion, the robot's return
+  home, need not finish first);
 - every earlier step of another action whose footprint conflicts with it
   (:mod:`knowledge.independence`: an object entry or a place that both use).
 
@@ -91,7 +93,7 @@ def lower_bound(jobs: Sequence[JobRecord], trajectories: Sequence[Mapping[str, A
             other = done[k]
             same_agent = other.agent == job.agent
             same_action = (other.action == job.action and job.spec is not None and other.spec is not None
-                           and other.spec.index == job.spec.index - 1)
+                           and other.spec.index < job.spec.index and other.spec.index in job.spec.follows)
             fi, fk = prints[i], prints[k]
             conflict = fi is not None and fk is not None and other.action != job.action and fi.conflicts(fk)
             if (same_agent or same_action or conflict) and finish[k] > ready:

@@ -11,9 +11,10 @@ from py_trees.common import Status
 
 from knowledge.learning import Profile
 from knowledge.policy import PolicyStore
+from knowledge.proposals import Action
 from skills.behaviours import PrerequisiteGuard, RecordAction
 from skills.execution import failure_message
-from skills.spec import StepSpec
+from skills.spec import SkillSpec, StepSpec
 from skills.world import World
 from trees.compiler import PolicyTree
 from trees.runner.log import Record, RunLog, log_time
@@ -51,13 +52,20 @@ class RunResult:
         return self.end_s - self.start_s
 
 
+def _recorded(node: py_trees.behaviour.Behaviour) -> Action | None:
+    """The action of a skill subtree (prerequisites first, its record last or, in a
+    concurrent tree's action with a step beside the rest, a ``spec``), else None."""
+    if not isinstance(node, py_trees.composites.Sequence) or not node.children \
+            or not isinstance(node.children[0], PrerequisiteGuard):
+        return None
+    if isinstance(node.children[-1], RecordAction):
+        return node.children[-1].action
+    spec = getattr(node, "spec", None)
+    return spec.action if isinstance(spec, SkillSpec) else None
+
+
 def _skill_roots(root: py_trees.behaviour.Behaviour) -> dict[int, py_trees.behaviour.Behaviour]:
-    out: dict[int, py_trees.behaviour.Behaviour] = {}
-    for node in root.iterate():
-        if isinstance(node, py_trees.composites.Sequence) and node.children \
-                and isinstance(node.children[0], PrerequisiteGuard) and isinstance(node.children[-1], RecordAction):
-            out[id(node)] = node
-    return out
+    return {id(node): node for node in root.iterate() if _recorded(node) is not None}
 
 
 class _TreeWatch:
@@ -84,7 +92,7 @@ class _TreeWatch:
         self.skills = _skill_roots(self.root)
         specs = {}
         for node in self.skills.values():
-            for child in node.children:
+            for child in node.iterate():
                 spec = getattr(child, "spec", None)
                 if isinstance(spec, StepSpec):
                     specs[id(spec)] = node.name
@@ -116,9 +124,8 @@ class _TreeWatch:
                 self._action(node, old, new, now)
 
     def _action(self, node: py_trees.behaviour.Behaviour, old: Status, new: Status, now: float) -> None:
-        record = node.children[-1]
-        assert isinstance(record, RecordAction)
-        action = record.action
+        action = _recorded(node)
+        assert action is not None
         if old != Status.RUNNING and new != Status.INVALID:
             self.started[id(node)] = now
             world = self.observer.world
