@@ -249,6 +249,10 @@ class Teach(UsesWorld, py_trees.behaviour.Behaviour):
         self._failed = self.tree.failed_branch()
         self.settling.reset()
 
+    def noticed_s(self) -> float | None:
+        """When the deviation was noticed, if before teaching starts (see :class:`Deviation`)."""
+        return None
+
     def update(self) -> Status:
         world = self.world
         seen = world.perceive()
@@ -261,12 +265,13 @@ class Teach(UsesWorld, py_trees.behaviour.Behaviour):
         known = state.key in self.tree.branches
         if self._failed is not None:
             from_state, action, message = self._failed
-            deviation = Deviation("action-failed", state, known, world.sim_time_s, from_state, action, message)
+            deviation = Deviation("action-failed", state, known, world.sim_time_s, from_state, action, message,
+                                  self.noticed_s())
         else:
             snap = self.snapshot.state
             deviation = Deviation("unknown-state", state, known, world.sim_time_s,
                                   snap.key if snap else None, None,
-                                  "the policy has no step for this state")
+                                  "the policy has no step for this state", self.noticed_s())
         if self.recovery is None:
             self.feedback_message = f"{deviation.kind}: {deviation.message}; no teacher to ask"
             return Status.FAILURE

@@ -85,6 +85,7 @@ class LaneNext(UsesWorld, py_trees.behaviour.Behaviour):
     def initialise(self) -> None:
         self.settling.reset()
         self.snapshot.state = None
+        self._unasked: tuple[tuple[tuple[str, str], ...], float] | None = None
 
     def _wait(self, why: str) -> Status:
         self.feedback_message = why
@@ -101,6 +102,21 @@ class LaneNext(UsesWorld, py_trees.behaviour.Behaviour):
         if running:
             assert schedule.projected is not None
             state = schedule.projected
+            seen = world.perceive()
+            unasked = schedule.unexplained(tuple(seen.objects)) if seen.known else ()
+            first = self._unasked if self._unasked is not None and self._unasked[0] == unasked else None
+            self._unasked = first or ((unasked, world.sim_time_s) if unasked else None)
+            if unasked and first is not None and first[1] < world.sim_time_s:
+                # Nobody was asked for this change, and it stays (a failing step's change is
+                # its lane's to deal with once the failure is seen): from now on no lane
+                # starts anything; this lane's teaching waits for the running actions to
+                # finish, then teaches.
+                tree.noticed = first[1]
+                schedule.teacher = self.agent
+                self.snapshot.state = None
+                self.snapshot.taken_s = world.sim_time_s
+                self.feedback_message = "unasked change: " + ", ".join(f"{t}@{p}" for t, p in unasked)
+                return Status.SUCCESS
         else:
             seen = world.perceive()
             if not seen.known:
@@ -185,10 +201,16 @@ class LaneTeach(Teach):
             world.record(action)
             tree.recognised.append(action.id)
 
+    def noticed_s(self) -> float | None:
+        tree = self.tree
+        assert isinstance(tree, ConcurrentPolicyTree)
+        return tree.noticed
+
     def _release(self) -> None:
         tree = self.tree
         assert isinstance(tree, ConcurrentPolicyTree)
         if tree.schedule.teacher == self.agent:
+            tree.noticed = None
             tree.schedule.teacher = None
             tree.schedule.projected = None
             tree.schedule.retire()
@@ -218,6 +240,7 @@ class ConcurrentPolicyTree(PolicyTree):
         self._steps: dict[str, tuple[Any, ...]] = {}
         self.schedule = Schedule()
         self.recognised: list[str] = []  #: actions recognised after failed rounds, in order
+        self.noticed: float | None = None  #: when an unasked change was seen while actions ran
         self.snapshot = Snapshot()  # the first lane's, below
         self.lanes: dict[str, py_trees.composites.Selector] = {}
         self.snapshots: dict[str, Snapshot] = {}

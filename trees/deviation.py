@@ -18,7 +18,9 @@ class Deviation:
 
     ``kind`` is ``action-failed`` (the action of the branch of ``from_state`` failed with
     ``message``) or ``unknown-state`` (no branch for the snapshot); ``state`` is the settled
-    state perceived when teaching starts; ``known`` says whether the tree has a branch for it.
+    state perceived when teaching starts; ``known`` says whether the tree has a branch for it;
+    ``noticed_s`` [s], when it was seen before teaching could start (a concurrent tree notices
+    an unasked change while the other agent's action runs, and teaches once it has finished).
     """
 
     kind: str
@@ -28,6 +30,7 @@ class Deviation:
     from_state: str | None = None
     action: str | None = None
     message: str = ""
+    noticed_s: float | None = None
 
     @property
     def needs_teaching(self) -> bool:

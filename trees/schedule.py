@@ -18,6 +18,7 @@ the heater while the person still seats the base, and inserts it when the base i
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field
 
 import py_trees
@@ -104,6 +105,20 @@ class Schedule:
         ``agents``."""
         return [e for e in self.entries
                 if e.n < n and e.status not in (DONE, RETIRED) and e.left().agents & agents]
+
+    def unexplained(self, objects: tuple[tuple[str, str], ...]) -> tuple[tuple[str, str], ...]:
+        """The object entries whose count in the perceived ``objects`` differs from the
+        projected state's although no step still to do of a running entry takes or adds them:
+        a change nobody was asked for (the person moved a part).  Empty when nothing runs, or
+        when an action has failed (its lane deals with it)."""
+        running = self.running()
+        if self.projected is None or not running or any(e.status == FAILED for e in self.entries):
+            return ()
+        expected = Counter(self.projected.objects)
+        seen = Counter(objects)
+        changing = set().union(*(e.left().objects for e in running))
+        return tuple(sorted(k for k in set(expected) | set(seen)
+                            if expected[k] != seen[k] and k not in changing))
 
     def retire(self) -> None:
         """A deviation is resolved: the failed entries no longer block what comes after them."""

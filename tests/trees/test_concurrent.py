@@ -195,3 +195,49 @@ def test_run_command_reports_the_bound_for_both_dispatches(tmp_path: Path) -> No
     for report in reports.values():
         assert 0 < report["lower_bound_s"] <= report["cycle_s"]
         assert report["cycle_to_bound"] == pytest.approx(report["cycle_s"] / report["lower_bound_s"], abs=1e-5)
+
+
+class _RingMovedDuringInsert(SymbolicWorld):
+    """The symbolic world in which the person puts the ring on the fixture, unasked, as the
+    robot starts inserting the heater; that insert takes three periods longer."""
+
+    def __init__(self) -> None:
+        super().__init__(MODEL)
+        self.slow: Any = None
+        self.until = 0.0
+
+    def start(self, step: Any) -> Any:
+        job = super().start(step)
+        if step.name == "robot insert heater onto base" and self.slow is None:
+            self.objects[("ring", "table")] -= 1
+            self.objects[("ring", "fixture")] += 1
+            self.slow, self.until = job, self.sim_time_s + 4 * self.period_s
+        return job
+
+    def step(self) -> None:
+        held = [j for j in self.jobs if j is self.slow and self.sim_time_s + self.period_s < self.until]
+        self.jobs = [j for j in self.jobs if j not in held]
+        super().step()
+        self.jobs.extend(held)
+
+
+def test_an_unasked_change_is_noticed_while_the_other_action_runs(tmp_path: Path) -> None:
+    """The idle person's lane sees the ring on the fixture while the robot still inserts the
+    heater: no lane starts anything from then on, the robot's insert finishes, and teaching
+    starts from the settled state; the deviation record says when it was noticed."""
+    store = taught_store(tmp_path / "policies")
+    tree = compile_policy(MODEL, store.load(), concurrent=True)
+    result = run(tree, _RingMovedDuringInsert(), RunLog(), teacher=ShortestPathTeacher(), store=store)
+    assert result.status == "final"
+    deviation = result.log.of("deviation")[0]
+    insert = next(r for r in result.log.of("action-finished") if r["action"] == "robot:pick_and_insert:heater:base")
+    assert insert["ok"]
+    assert deviation["noticed"] < insert["t"] <= deviation["t"]
+    assert "ring@fixture" in deviation["state"] and deviation["kind"] == "unknown-state"
+    started = [r for r in result.log.of("action-started") if deviation["noticed"] <= r["t"] < deviation["t"]]
+    assert started == []
+    taught = [r for r in result.log.of("action-started") if r["source"] == "teaching"]
+    assert taught[0]["action"] == "human:pick_and_place:ring:table" and taught[0]["t"] >= insert["t"]
+    # Without the check the lanes would notice only once the insert had finished.
+    jobs = _jobs(result)
+    assert deviation["noticed"] < jobs["robot insert heater onto base"].end_s  # type: ignore[operator]

@@ -101,10 +101,11 @@ class TeachingRecovery:
         self.count += 1
         n = self.count
         self.consecutive += 1
+        noticed: Record = {} if deviation.noticed_s is None else {"noticed": log_time(deviation.noticed_s)}
         self.log.emit("deviation", deviation.sim_time_s, n=n, kind=deviation.kind,
                       state=deviation.state.key, known=deviation.known,
                       from_state=deviation.from_state, action=deviation.action,
-                      message=deviation.message)
+                      message=deviation.message, **noticed)
         resolution = self._resolve(deviation)
         fields: Record = {"n": n, "how": resolution.how, "message": resolution.message}
         if resolution.taught:
