@@ -130,7 +130,8 @@ def run(args: argparse.Namespace) -> int:
     print()
     print(runner.report_text(report))
     for record in result.log.of("deviation"):
-        print(f"deviation {record['n']} at {record['t']:.2f} s: {record['kind']}: {record['message']}")
+        noticed = f" (noticed at {record['noticed']:.2f} s)" if "noticed" in record else ""
+        print(f"deviation {record['n']} at {record['t']:.2f} s{noticed}: {record['kind']}: {record['message']}")
     for record in result.log.of("resolution"):
         what = f" {record['action']} from {record['state']}" if record.get("action") else ""
         print(f"resolution {record['n']}: {record['how']}{what}")
