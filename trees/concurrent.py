@@ -29,7 +29,10 @@ Deviations: a lane whose action failed (or that finds no branch) reaches its ``t
 first stops every lane from starting anything, lets the other agent's running action
 **finish** (an action waiting for the failed one fails with it, without moving), and then
 teaches from the settled state as the sequential tree does; the taught step is spliced into
-the lane of its first agent.
+the lane of its first agent.  An idle lane also watches the world while the other agent's
+action runs: a change that no running step explains (:meth:`Schedule.unexplained`, seen on two
+ticks) is noticed then, stops every lane from starting anything and goes to teaching the same
+way once the running action has finished.
 """
 
 from __future__ import annotations

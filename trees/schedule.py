@@ -5,9 +5,11 @@ of the tree's :class:`Schedule`, numbered in the order of the taught sequence: a
 a lower number comes first in the process.  Its skill subtree (:func:`scheduled_skill_tree`)
 is the usual one (prerequisites, guarded steps, record) with two gates:
 
-- the prerequisite check waits until every earlier entry that shares one of the action's
-  agents has finished (the agents' previous actions are then recorded);
-- each step waits while an earlier, unfinished entry's footprint conflicts with the step's
+- the prerequisite check waits until every earlier entry has no step left to do for one of
+  the action's agents (the agents' previous actions are then recorded);
+- each step waits for the steps of its own action that it follows (``StepSpec.follows``: all
+  earlier ones but another agent's trailing motion, which runs in a branch of its own beside
+  the rest), and while a step still to do of an earlier, unfinished entry conflicts with it
   (:mod:`knowledge.independence`): the step never touches an object or place that an earlier
   action still takes or changes.  A step whose earlier entry failed fails with it.
 
