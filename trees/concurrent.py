@@ -37,6 +37,7 @@ way once the running action has finished.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import py_trees
@@ -67,12 +68,40 @@ from trees.compiler import (
 from trees.schedule import FAILED, AwaitTurn, Schedule, ScheduledAction, scheduled_skill_tree
 
 
+@dataclass
+class LaneSnapshot(Snapshot):
+    """A lane's snapshot; ``choice``: the lower-ranked taught action the lane chose in that
+    state (None: the state's best one)."""
+
+    choice: str | None = None
+
+
+class ChosenIs(StateIs):
+    """Condition: the lane's snapshot is this state and the lane chose this lower-ranked
+    taught action in it."""
+
+    def __init__(self, key: str, action_id: str, snapshot: LaneSnapshot):
+        super().__init__(key, snapshot)
+        self.name = f"state {key}, {action_id} chosen?"
+        self.action_id = action_id
+        self.lane_snapshot = snapshot
+
+    def dump_attributes(self) -> dict[str, str]:
+        return {**super().dump_attributes(), "action": self.action_id}
+
+    def update(self) -> Status:
+        if self.lane_snapshot.choice != self.action_id:
+            self.feedback_message = "no"
+            return Status.FAILURE
+        return super().update()
+
+
 class LaneNext(UsesWorld, py_trees.behaviour.Behaviour):
     """Decides when this lane's agent may start which branch (see the module docstring):
     SUCCESS with the lane's snapshot set to the projected state, or RUNNING while it waits;
     FAILURE when perception does not settle within :data:`SETTLE_S`."""
 
-    def __init__(self, tree: ConcurrentPolicyTree, agent: str, snapshot: Snapshot):
+    def __init__(self, tree: ConcurrentPolicyTree, agent: str, snapshot: LaneSnapshot):
         super().__init__(f"{agent}: next step")
         self.tree = tree
         self.agent = agent
@@ -88,6 +117,7 @@ class LaneNext(UsesWorld, py_trees.behaviour.Behaviour):
     def initialise(self) -> None:
         self.settling.reset()
         self.snapshot.state = None
+        self.snapshot.choice = None
         self._unasked: tuple[tuple[tuple[str, str], ...], float] | None = None
 
     def _wait(self, why: str) -> Status:
@@ -134,20 +164,38 @@ class LaneNext(UsesWorld, py_trees.behaviour.Behaviour):
             if running:
                 return self._wait(f"waiting for {running[0].action.id} (no branch after it)")
         else:
-            scheduled = tree.scheduled(branch)
-            action = scheduled.spec.action
-            if action.agents[0] != self.agent:
-                return self._wait(f"waiting: {action.agents[0]} leads {action.id}")
-            partner = next((e for a in action.agents if (e := schedule.busy(a)) is not None), None)
-            if partner is not None:
-                return self._wait(f"waiting for {partner.action.id} to free its agents")
-            steps = tree.steps_of(state.key)
-            if first_blocked_step(steps[:1], (e.footprint for e in running)) is not None:
-                return self._wait(f"waiting: {action.id} needs what {running[0].action.id} uses")
+            why = self._cannot_start(branch, running)
+            if why:
+                # The best taught action is not this agent's to start now: the best
+                # lower-ranked taught one that is, and is independent of what runs, if any.
+                choice = next((a for a, alt in tree.alternatives.get(state.key, ())
+                               if not self._cannot_start(alt, running, whole=True)), None)
+                if choice is None:
+                    return self._wait(why)
+                self.snapshot.choice = choice
         self.snapshot.state = state
         self.snapshot.taken_s = world.sim_time_s
         self.feedback_message = state.key
         return Status.SUCCESS
+
+
+    def _cannot_start(self, branch: py_trees.composites.Sequence, running: list[Any],
+                      whole: bool = False) -> str:
+        """Why this lane cannot start ``branch`` now ("" when it can): another agent leads
+        it, one of its agents is busy, or its first step (``whole``: any of its steps) needs
+        what a running action still takes or changes."""
+        tree, schedule = self.tree, self.tree.schedule
+        scheduled = tree.scheduled(branch)
+        action = scheduled.spec.action
+        if action.agents[0] != self.agent:
+            return f"waiting: {action.agents[0]} leads {action.id}"
+        partner = next((e for a in action.agents if (e := schedule.busy(a)) is not None), None)
+        if partner is not None:
+            return f"waiting for {partner.action.id} to free its agents"
+        steps = scheduled.steps if whole else scheduled.steps[:1]
+        if first_blocked_step(steps, (e.left() for e in running)) is not None:
+            return f"waiting: {action.id} needs what {running[0].action.id} uses"
+        return ""
 
 
 class LaneTeach(Teach):
@@ -180,6 +228,9 @@ class LaneTeach(Teach):
         if any(e.status == FAILED for e in schedule.entries):
             self._recognise()
         status = super().update()
+        store = getattr(self.recovery, "store", None)
+        if status == Status.SUCCESS and store is not None:
+            tree.refresh_alternatives(store.load())  # the taught step may re-rank a state's actions
         if status != Status.RUNNING:
             self._release()
         return status
@@ -240,18 +291,21 @@ class ConcurrentPolicyTree(PolicyTree):
         self.version = 0
         self._pending: list[tuple[str, str]] = []
         self._setup: dict[str, Any] = {}
-        self._steps: dict[str, tuple[Any, ...]] = {}
         self.schedule = Schedule()
         self.recognised: list[str] = []  #: actions recognised after failed rounds, in order
         self.noticed: float | None = None  #: when an unasked change was seen while actions ran
         self.snapshot = Snapshot()  # the first lane's, below
         self.lanes: dict[str, py_trees.composites.Selector] = {}
-        self.snapshots: dict[str, Snapshot] = {}
+        self.snapshots: dict[str, LaneSnapshot] = {}
+        #: state key -> its lower-ranked taught actions, best first, each with its branch
+        self.alternatives: dict[str, tuple[tuple[str, py_trees.composites.Sequence], ...]] = {}
+        self._ranked: dict[str, tuple[str, ...]] = {}
+        self._pending_ranked: dict[str, tuple[str, ...]] | None = None
         self.teaches: list[LaneTeach] = []
         self.perceives: list[LaneNext] = []
         repeats = []
         for agent in sorted(model.agents):
-            snapshot = Snapshot()
+            snapshot = LaneSnapshot()
             teach = LaneTeach(self, agent, snapshot)
             dispatch = py_trees.composites.Selector(f"{agent}: dispatch", memory=True, children=[teach])
             nxt = LaneNext(self, agent, snapshot)
@@ -279,16 +333,68 @@ class ConcurrentPolicyTree(PolicyTree):
         assert isinstance(node, ScheduledAction)
         return node
 
-    def steps_of(self, key: str) -> tuple[Any, ...]:
-        return self._steps[key]
-
     def branch_of(self, key: str, state: ProcessState, action: Action) -> py_trees.composites.Sequence:
         lead = action.agents[0]
         node = scheduled_skill_tree(self.model, state, action, self.schedule)
-        self._steps[key] = step_footprints(self.engine, state, action)
         limited = SimTimeLimit(node, self.action_limit_s)
         return py_trees.composites.Sequence(f"from {key}", memory=True,
                                             children=[StateIs(key, self.snapshots[lead]), limited])
+
+    def alternative_of(self, key: str, action_id: str) -> py_trees.composites.Sequence | None:
+        """The branch of a lower-ranked taught action in state ``key``: the lane's choice of it
+        tested, then its skill subtree under the time limit; None if it is not feasible there."""
+        state = ProcessState.from_key(key)
+        try:
+            action = self.engine.action(state, action_id, argument="policy")
+        except Exception:  # a lower-ranked entry that no longer applies is simply not offered
+            return None
+        node = scheduled_skill_tree(self.model, state, action, self.schedule)
+        limited = SimTimeLimit(node, self.action_limit_s)
+        return py_trees.composites.Sequence(
+            f"from {key}, or {action_id}", memory=True,
+            children=[ChosenIs(key, action_id, self.snapshots[action.agents[0]]), limited])
+
+    def set_alternatives(self, ranked: dict[str, tuple[str, ...]]) -> None:
+        """Give the tree the branches of the lower-ranked taught actions ``ranked`` (state key
+        -> action ids, best first), each first in the lane of its action's first agent, in the
+        order of the state keys; the states whose entry is unchanged keep their branches."""
+        for key in sorted(set(self._ranked) | set(ranked)):
+            if self._ranked.get(key) == ranked.get(key):
+                continue
+            for _, old in self.alternatives.pop(key, ()):
+                self.lanes[self._lead(old)].remove_child(old)
+            self._ranked.pop(key, None)
+            made = tuple((a, b) for a in ranked.get(key, ()) if (b := self.alternative_of(key, a)) is not None)
+            if not made:
+                continue
+            self._ranked[key] = ranked[key]
+            self.alternatives[key] = made
+            for _, branch in made:
+                lead = self._lead(branch)
+                ahead = [b for k in sorted(self.alternatives) for _, b in self.alternatives[k]
+                         if self._lead(b) == lead]
+                if self._setup:
+                    for node in branch.iterate():
+                        node.setup(**self._setup)
+                self.lanes[lead].insert_child(branch, ahead.index(branch))
+
+    def refresh_alternatives(self, profile: Profile) -> None:
+        """After teaching: the lower-ranked actions of the updated ``profile``, applied with the
+        next tick's splices."""
+        self._pending_ranked = lower_ranked(profile)
+
+    def apply_splices(self) -> None:
+        super().apply_splices()
+        if self._pending_ranked is not None:
+            ranked, self._pending_ranked = self._pending_ranked, None
+            if ranked != self._ranked:
+                self.set_alternatives(ranked)
+                self.version += 1
+
+    def tick(self) -> Any:
+        if self._pending_ranked is not None and not self._pending:
+            self.apply_splices()
+        yield from super().tick()
 
     def _lead(self, branch: py_trees.composites.Sequence) -> str:
         return self.scheduled(branch).spec.action.agents[0]
@@ -300,7 +406,8 @@ class ConcurrentPolicyTree(PolicyTree):
         self.branches[key] = branch
         lane = self._lead(branch)
         keys = sorted(k for k, b in self.branches.items() if self._lead(b) == lane)
-        self.lanes[lane].insert_child(branch, keys.index(key))
+        first = sum(1 for alts in self.alternatives.values() for _, b in alts if self._lead(b) == lane)
+        self.lanes[lane].insert_child(branch, first + keys.index(key))
         return "replaced" if old is not None else "inserted"
 
     def failed_branch(self, agent: str | None = None) -> tuple[str, str, str] | None:
@@ -311,6 +418,12 @@ class ConcurrentPolicyTree(PolicyTree):
             limited = branch.children[1]
             if limited.status == Status.FAILURE:
                 return key, self.actions[key], failure_message(limited)
+        for key, alts in sorted(self.alternatives.items()):
+            for action_id, branch in alts:
+                if agent is not None and self._lead(branch) != agent:
+                    continue
+                if branch.children[1].status == Status.FAILURE:
+                    return key, action_id, failure_message(branch.children[1])
         return None
 
 
@@ -348,7 +461,20 @@ def compile_policy_lanes(model: Model, profile: Profile, *,
                          action_limit_s: float = ACTION_LIMIT_S) -> ConcurrentPolicyTree:
     """The per-agent tree of ``profile`` (see the module docstring); the same branches as
     :func:`trees.compiler.compile_policy`, each in the lane of its action's first agent."""
-    return fill_branches(ConcurrentPolicyTree(model, profile, action_limit_s=action_limit_s), profile)
+    tree = fill_branches(ConcurrentPolicyTree(model, profile, action_limit_s=action_limit_s), profile)
+    tree.set_alternatives(lower_ranked(profile))
+    return tree
+
+
+def lower_ranked(profile: Profile) -> dict[str, tuple[str, ...]]:
+    """Each non-final state's taught actions below its best one, best first (value, then id)."""
+    out = {}
+    for key, row in sorted(profile.q.items()):
+        if key in profile.final or len(row) < 2:
+            continue
+        best = profile.greedy(key)
+        out[key] = tuple(a for a in sorted(row, key=lambda a: (-row[a], a)) if a != best)
+    return out
 
 
 def compile_recipe_lanes(recipe: Recipe) -> py_trees.composites.Parallel:

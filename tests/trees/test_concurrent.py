@@ -241,3 +241,49 @@ def test_an_unasked_change_is_noticed_while_the_other_action_runs(tmp_path: Path
     # Without the check the lanes would notice only once the insert had finished.
     jobs = _jobs(result)
     assert deviation["noticed"] < jobs["robot insert heater onto base"].end_s  # type: ignore[operator]
+
+
+#: Taught first (so lower-ranked where they part): after the base, the robot takes the heater.
+_ROBOT_FIRST = ("human:pick_and_place:base:fixture", "robot:pick_and_hold:heater", "robot:insert_held:heater:base",
+                "robot:pick_and_hold:ring", "robot+human:handover_and_insert:ring:heater+base",
+                "human:pick_and_insert:tray:heater+base+ring")
+#: Taught last (the best path): after the base, the person takes the ring.
+_PERSON_FIRST = ("human:pick_and_place:base:fixture", "human:pick_and_hold:ring", "robot:pick_and_insert:heater:base",
+                 "human:insert_held:ring:heater+base", "human:pick_and_insert:tray:heater+base+ring")
+
+
+def test_an_idle_agent_takes_a_lower_ranked_taught_action_that_is_independent(tmp_path: Path) -> None:
+    """While the person seats the base, the best taught action after it is the person's
+    (take the ring): the idle robot takes the best lower-ranked one it can start, independent
+    of the person's steps still to do (take the heater), instead of waiting."""
+    store = PolicyStore.open(tmp_path, "heater", "anna")
+    engine = engine_for(MODEL)
+    for ids in (_ROBOT_FIRST, _PERSON_FIRST):
+        for before, aid, after in engine.transitions(ids):
+            store.teach(before.key, aid, after.key, final=after.is_final(MODEL))
+    profile = store.load()
+    s1 = engine.run(_PERSON_FIRST[:1]).key
+    tree = compile_policy(MODEL, profile, concurrent=True)
+    assert isinstance(tree, ConcurrentPolicyTree)
+    assert tree.actions[s1] == "human:pick_and_hold:ring"
+    assert [a for a, _ in tree.alternatives[s1]] == ["robot:pick_and_hold:heater"]
+    result = run(tree, SymbolicWorld(MODEL), RunLog())
+    assert result.status == "final"
+    started = {r["action"]: r["t"] for r in result.log.of("action-started")}
+    jobs = _jobs(result)
+    assert started["robot:pick_and_hold:heater"] < jobs["human place base at fixture"].end_s  # type: ignore[operator]
+    assert "human:pick_and_hold:ring" not in started  # the run went on along the robot-first path
+    assert _no_conflicting_overlap(result) > 0
+    # Without the lower-ranked branches the robot waits for the person. (That path is the
+    # shorter one here: taking a lower-ranked action follows a longer taught path.)
+    waiting = compile_policy(MODEL, profile, concurrent=True)
+    assert isinstance(waiting, ConcurrentPolicyTree)
+    waiting.set_alternatives({})
+    assert waiting.alternatives == {}
+    waited = run(waiting, SymbolicWorld(MODEL), RunLog())
+    assert waited.status == "final"
+    first_robot = min(j.start_s for j in waited.jobs if j.agent == "robot")
+    assert first_robot >= _jobs(waited)["human place base at fixture"].end_s  # type: ignore[operator]
+    assert waited.cycle_s < result.cycle_s
+    # The tree with the lower-ranked branch still loads in BehaviorTree.CPP.
+    assert check_btcpp_xml(write_dumps(tree, tmp_path, "alt")["xml"]).nodes == sum(1 for _ in tree.iterate())
