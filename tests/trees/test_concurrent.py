@@ -66,6 +66,12 @@ def test_recipe_lanes_overlap_where_the_parts_allow() -> None:
     # The robot takes the heater while the person seats the base, and inserts it only then.
     assert pick.start_s < place.end_s  # type: ignore[operator]
     assert insert.start_s >= place.end_s  # type: ignore[operator]
+    # The person inserts the ring once the robot has released it, while the robot returns
+    # home (its trailing motion); the record of the handover does not wait for it either.
+    release, home, ring = (jobs["robot release"], jobs["robot move_to at home"],
+                           jobs["human insert ring onto heater+base"])
+    assert ring.start_s == home.start_s == release.end_s
+    assert ring.action == home.action == "robot+human:handover_and_insert:ring:heater+base"
     assert _no_conflicting_overlap(result) > 0
     report = cycle_report(result)
     assert report["both_s"] > 0
@@ -74,6 +80,8 @@ def test_recipe_lanes_overlap_where_the_parts_allow() -> None:
     assert report["lower_bound_s"] == sequential["lower_bound_s"] <= report["cycle_s"]
     assert report["bound_chain"][:3] == ["human pick base", "human place base at fixture",
                                         "robot insert heater onto base"]
+    assert "robot move_to at home" not in report["bound_chain"]
+    assert "human insert ring onto heater+base" in report["bound_chain"]
 
 
 def _policy_run(tmp_path: Path, kinds: list[str], name: str = "run.jsonl") -> tuple[Any, ConcurrentPolicyTree, Any]:
@@ -187,3 +195,95 @@ def test_run_command_reports_the_bound_for_both_dispatches(tmp_path: Path) -> No
     for report in reports.values():
         assert 0 < report["lower_bound_s"] <= report["cycle_s"]
         assert report["cycle_to_bound"] == pytest.approx(report["cycle_s"] / report["lower_bound_s"], abs=1e-5)
+
+
+class _RingMovedDuringInsert(SymbolicWorld):
+    """The symbolic world in which the person puts the ring on the fixture, unasked, as the
+    robot starts inserting the heater; that insert takes three periods longer."""
+
+    def __init__(self) -> None:
+        super().__init__(MODEL)
+        self.slow: Any = None
+        self.until = 0.0
+
+    def start(self, step: Any) -> Any:
+        job = super().start(step)
+        if step.name == "robot insert heater onto base" and self.slow is None:
+            self.objects[("ring", "table")] -= 1
+            self.objects[("ring", "fixture")] += 1
+            self.slow, self.until = job, self.sim_time_s + 4 * self.period_s
+        return job
+
+    def step(self) -> None:
+        held = [j for j in self.jobs if j is self.slow and self.sim_time_s + self.period_s < self.until]
+        self.jobs = [j for j in self.jobs if j not in held]
+        super().step()
+        self.jobs.extend(held)
+
+
+def test_an_unasked_change_is_noticed_while_the_other_action_runs(tmp_path: Path) -> None:
+    """The idle person's lane sees the ring on the fixture while the robot still inserts the
+    heater: no lane starts anything from then on, the robot's insert finishes, and teaching
+    starts from the settled state; the deviation record says when it was noticed."""
+    store = taught_store(tmp_path / "policies")
+    tree = compile_policy(MODEL, store.load(), concurrent=True)
+    result = run(tree, _RingMovedDuringInsert(), RunLog(), teacher=ShortestPathTeacher(), store=store)
+    assert result.status == "final"
+    deviation = result.log.of("deviation")[0]
+    insert = next(r for r in result.log.of("action-finished") if r["action"] == "robot:pick_and_insert:heater:base")
+    assert insert["ok"]
+    assert deviation["noticed"] < insert["t"] <= deviation["t"]
+    assert "ring@fixture" in deviation["state"] and deviation["kind"] == "unknown-state"
+    started = [r for r in result.log.of("action-started") if deviation["noticed"] <= r["t"] < deviation["t"]]
+    assert started == []
+    taught = [r for r in result.log.of("action-started") if r["source"] == "teaching"]
+    assert taught[0]["action"] == "human:pick_and_place:ring:table" and taught[0]["t"] >= insert["t"]
+    # Without the check the lanes would notice only once the insert had finished.
+    jobs = _jobs(result)
+    assert deviation["noticed"] < jobs["robot insert heater onto base"].end_s  # type: ignore[operator]
+
+
+#: Taught first (so lower-ranked where they part): after the base, the robot takes the heater.
+_ROBOT_FIRST = ("human:pick_and_place:base:fixture", "robot:pick_and_hold:heater", "robot:insert_held:heater:base",
+                "robot:pick_and_hold:ring", "robot+human:handover_and_insert:ring:heater+base",
+                "human:pick_and_insert:tray:heater+base+ring")
+#: Taught last (the best path): after the base, the person takes the ring.
+_PERSON_FIRST = ("human:pick_and_place:base:fixture", "human:pick_and_hold:ring", "robot:pick_and_insert:heater:base",
+                 "human:insert_held:ring:heater+base", "human:pick_and_insert:tray:heater+base+ring")
+
+
+def test_an_idle_agent_takes_a_lower_ranked_taught_action_that_is_independent(tmp_path: Path) -> None:
+    """While the person seats the base, the best taught action after it is the person's
+    (take the ring): the idle robot takes the best lower-ranked one it can start, independent
+    of the person's steps still to do (take the heater), instead of waiting."""
+    store = PolicyStore.open(tmp_path, "heater", "anna")
+    engine = engine_for(MODEL)
+    for ids in (_ROBOT_FIRST, _PERSON_FIRST):
+        for before, aid, after in engine.transitions(ids):
+            store.teach(before.key, aid, after.key, final=after.is_final(MODEL))
+    profile = store.load()
+    s1 = engine.run(_PERSON_FIRST[:1]).key
+    tree = compile_policy(MODEL, profile, concurrent=True)
+    assert isinstance(tree, ConcurrentPolicyTree)
+    assert tree.actions[s1] == "human:pick_and_hold:ring"
+    assert [a for a, _ in tree.alternatives[s1]] == ["robot:pick_and_hold:heater"]
+    result = run(tree, SymbolicWorld(MODEL), RunLog())
+    assert result.status == "final"
+    started = {r["action"]: r["t"] for r in result.log.of("action-started")}
+    jobs = _jobs(result)
+    assert started["robot:pick_and_hold:heater"] < jobs["human place base at fixture"].end_s  # type: ignore[operator]
+    assert "human:pick_and_hold:ring" not in started  # the run went on along the robot-first path
+    assert _no_conflicting_overlap(result) > 0
+    # Without the lower-ranked branches the robot waits for the person. (That path is the
+    # shorter one here: taking a lower-ranked action follows a longer taught path.)
+    waiting = compile_policy(MODEL, profile, concurrent=True)
+    assert isinstance(waiting, ConcurrentPolicyTree)
+    waiting.set_alternatives({})
+    assert waiting.alternatives == {}
+    waited = run(waiting, SymbolicWorld(MODEL), RunLog())
+    assert waited.status == "final"
+    first_robot = min(j.start_s for j in waited.jobs if j.agent == "robot")
+    assert first_robot >= _jobs(waited)["human place base at fixture"].end_s  # type: ignore[operator]
+    assert waited.cycle_s < result.cycle_s
+    # The tree with the lower-ranked branch still loads in BehaviorTree.CPP.
+    assert check_btcpp_xml(write_dumps(tree, tmp_path, "alt")["xml"]).nodes == sum(1 for _ in tree.iterate())
