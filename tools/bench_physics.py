@@ -1,28 +1,42 @@
 #!/usr/bin/env python3
-"""What fewer solver iterations would cost in accuracy and gain in speed (a figure, not a test):
+"""What fewer solver iterations cost in accuracy and gain in speed (figures, not a test):
 
     .venv/bin/python tools/bench_physics.py [--iterations 100 50 25]
+    .venv/bin/python tools/bench_physics.py --runs [--iterations 100 50]
 
 For each pybullet solver-iteration count, the robot picks each of the heater's robot parts and
 places it beside the fixture (as ``tests/skills/test_cell.py`` does); printed per setting: grasps
 held, the worst finger-gap error, placement error and tracking errors (joint and TCP), and the
-simulated seconds per CPU second. The cell keeps its setting (100) until such figures show the
-tolerances hold (grasp gap 4 mm, placement and TCP tracking as in docs/motion.md).
+simulated seconds per CPU second. With ``--runs``: every shipped recipe (``cobot run
+recipes/NAME.yaml --seed 0``) and ``cobot demo --seed 0`` per setting, with the run's result,
+cycle time, actions, the perceived states (joins) in order, trajectories, the smallest
+separation, peak ratios, the worst tracking errors and the CPU time inside ``stepSimulation``.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import hashlib
+import io
+import json
 import sys
+import tempfile
 import time
+from collections.abc import Generator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+import skills.cell.cell as cell_module  # noqa: E402
 from knowledge.model import load_model  # noqa: E402
 from skills.cell import Cell  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+RUNS = ("heater", "chair", "bench", "demo")
 
 
 def measure(iterations: int) -> dict[str, float]:
@@ -47,10 +61,83 @@ def measure(iterations: int) -> dict[str, float]:
                 "track_tool": track_tool, "speed": (cell.sim_time_s - sim0) / cpu}
 
 
+def run_once(name: str, iterations: int) -> dict[str, Any]:
+    """One shipped recipe (or the demo) at ``iterations``: its outcome and the physics' CPU."""
+    from trees.cli import main as cobot
+
+    cell_module.SOLVER_ITERATIONS = iterations
+    reports: list[Any] = []
+    step_cpu = [0.0]
+    orig_execute, orig_init = Cell.execute_steps, Cell.__init__
+
+    def execute_steps(self: Cell, traj: Any) -> Generator[None, None, Any]:  # noqa: ANN401
+        rep = yield from orig_execute(self, traj)
+        reports.append(rep)
+        return rep
+
+    def init(self: Cell, *args: Any, **kwargs: Any) -> None:  # noqa: ANN401
+        orig_init(self, *args, **kwargs)
+        raw = self.p.stepSimulation
+
+        def step() -> None:
+            t = time.process_time()
+            raw()
+            step_cpu[0] += time.process_time() - t
+
+        self.p.stepSimulation = step
+
+    Cell.execute_steps, Cell.__init__ = execute_steps, init  # type: ignore[method-assign]
+    try:
+        with tempfile.TemporaryDirectory() as out:
+            argv = (["demo", "--seed", "0", "--out", out] if name == "demo"
+                    else ["run", str(ROOT / "recipes" / f"{name}.yaml"), "--seed", "0", "--out", out])
+            t0 = time.process_time()
+            with contextlib.redirect_stdout(io.StringIO()):
+                status = cobot(argv)
+            cpu = time.process_time() - t0
+            report = json.loads((Path(out) / "report.json").read_text())
+            records = [json.loads(line) for line in (Path(out) / "run.jsonl").read_text().splitlines()]
+    finally:
+        Cell.execute_steps, Cell.__init__ = orig_execute, orig_init  # type: ignore[method-assign]
+        cell_module.SOLVER_ITERATIONS = 100
+    states = [r["state"] for r in records if r.get("event") == "perceived"]
+    return {
+        "status": status, "result": report["status"], "cycle": report["cycle_s"], "actions": report["actions"],
+        "failed": report["failed_actions"], "trajectories": report["trajectories"],
+        "states": hashlib.sha256("\n".join(states).encode()).hexdigest()[:8], "n_states": len(states),
+        "separation": report["min_separation"], "peak_v": report["peak_velocity_ratio"],
+        "peak_a": report["peak_acceleration_ratio"],
+        "track": max((r.max_tracking_error_rad for r in reports), default=0.0),
+        "track_tool": max((r.max_tool_tracking_error_m for r in reports), default=0.0),
+        "cpu": cpu, "step_cpu": step_cpu[0],
+    }
+
+
+def runs(iterations: list[int]) -> None:
+    print("| run | solver iterations | result | cycle | actions (failed) | perceived states (hash) "
+          "| trajectories | min separation | peak velocity / acceleration ratio "
+          "| worst tracking error (joint / TCP) | CPU (in stepSimulation) |")
+    print("|" + " --- |" * 11)
+    for name in RUNS:
+        for n in iterations:
+            m = run_once(name, n)
+            sep = "-" if m["separation"] is None else f"{m['separation'] * 1000:.2f} mm"
+            print(f"| {name} | {n} | {m['result']} (exit {m['status']}) | {m['cycle']:.2f} s "
+                  f"| {m['actions']} ({m['failed']}) | {m['n_states']} ({m['states']}) | {m['trajectories']} | {sep} "
+                  f"| {m['peak_v']:.4f} / {m['peak_a']:.4f} | {m['track'] * 1000:.2f} mrad / {m['track_tool'] * 1000:.2f} mm "
+                  f"| {m['cpu']:.1f} s ({m['step_cpu']:.1f} s) |", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--iterations", type=int, nargs="+", default=[100, 50, 25])
+    ap.add_argument("--iterations", type=int, nargs="+", default=None,
+                    help="solver iterations to compare (default 100 50 25; with --runs 100 50)")
+    ap.add_argument("--runs", action="store_true", help="every shipped recipe and the demo, per setting")
     args = ap.parse_args()
+    if args.runs:
+        runs(args.iterations or [100, 50])
+        return
+    args.iterations = args.iterations or [100, 50, 25]
     print("| solver iterations | picks and places ok | worst gap error | worst placement error "
           "| worst tracking error | worst TCP tracking error | sim / CPU time |")
     print("|" + " --- |" * 7)

@@ -49,6 +49,9 @@ CONTROL_PERIOD_S = 1.0 / CONTROL_RATE_HZ
 SIM_RATE_HZ = 500
 SIM_PERIOD_S = SAMPLE_PERIOD_S
 SUBSTEPS = round(SIM_RATE_HZ / CONTROL_RATE_HZ)
+#: pybullet's constraint-solver iterations per physics step (its default is 50; see
+#: docs/performance.md for what 100, 50 and 25 give: ``tools/bench_physics.py``).
+SOLVER_ITERATIONS = 100
 #: A trajectory must start within this distance of the measured joint positions [rad].
 START_TOLERANCE_RAD = 0.01
 #: Table top at z = 0 (the cell frame: origin at the robot base, z up).
@@ -94,7 +97,7 @@ class Cell(PickAndPlace):
         self.p.resetSimulation()
         self.p.setGravity(0.0, 0.0, -9.81)
         self.p.setTimeStep(SIM_PERIOD_S)
-        self.p.setPhysicsEngineParameter(numSolverIterations=100, deterministicOverlappingPairs=1)
+        self.p.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS, deterministicOverlappingPairs=1)
         self.sim_time_s = 0.0
         self.kin = Kinematics(tcp_offset_m=GRIPPER.tcp_offset)
         self.limits: Limits = self.kin.limits()

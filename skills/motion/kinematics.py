@@ -119,9 +119,20 @@ class Kinematics:
         # placement rotation. None where the general product is needed.
         self._unit_axis = [_unit_axis_index(k) for k in self._axes]
         self._identity_rotation = [bool(np.array_equal(M[:3, :3], np.eye(3))) for M in self._M_parent_joint]
+        #: per unit-axis joint, per column of R [k]x: (column, row j of its non-zero entry or -1
+        #: for the axis column, whether that entry is -1).
+        self._unit_columns: list[tuple[tuple[int, int, bool], ...]] = [
+            () if unit is None else tuple(
+                (col, -1, False) if col == unit
+                else (col, int(np.flatnonzero(K[:, col])[0]), bool(K[int(np.flatnonzero(K[:, col])[0]), col] < 0.0))
+                for col in range(3)
+            )
+            for unit, K in zip(self._unit_axis, self._skew, strict=True)
+        ]
         if parent != self.dof:
             raise ValueError("the TCP must hang on the last joint of a serial chain")
         self._M_last_tcp = placement.homogeneous
+        self._levers: NDArray[np.float64] | None = None
         self.q_min = np.array(self.model.lowerPositionLimit, dtype=float)
         self.q_max = np.array(self.model.upperPositionLimit, dtype=float)
         self.urdf_velocity = np.array(self.model.velocityLimit, dtype=float)
@@ -193,33 +204,37 @@ class Kinematics:
         n = qs.shape[0]
         R = np.broadcast_to(np.eye(3), (n, 3, 3)).reshape(n * 3, 3)  # stacked rows: one gemm per product
         p = np.zeros((n, 3))
+        # cos and sin of every joint at once, each stacked three times (one per row of R).
+        cos3 = np.repeat(np.cos(qs), 3, axis=0)
+        sin3 = np.repeat(np.sin(qs), 3, axis=0)
         joints = []
         for i in range(self.dof):
             M = self._M_parent_joint[i]
             p = p + (R @ M[:3, 3]).reshape(n, 3)
             if not self._identity_rotation[i]:
                 R = R @ M[:3, :3]
-            K, kk = self._skew[i], self._outer[i]
             unit = self._unit_axis[i]
             if unit is None:
-                c = np.repeat(np.cos(qs[:, i]), 3)[:, None]
-                s = np.repeat(np.sin(qs[:, i]), 3)[:, None]
+                c = cos3[:, i, None]
+                s = sin3[:, i, None]
                 axis = (R @ self._axes[i]).reshape(n, 3)
                 # Rodrigues: R Rot(k, q) = c R + s R [k]x + (1 - c) R k k^T.
-                R = c * R + s * (R @ K) + (1.0 - c) * (R @ kk)
+                R = c * R + s * (R @ self._skew[i]) + (1.0 - c) * (R @ self._outer[i])
             else:
                 # The same sums without their exactly-zero terms: column k of R is R k, column
-                # col of R [k]x is K[j, col] R[:, j] (one non-zero K[j, col] = +-1 per column).
-                c1 = np.repeat(np.cos(qs[:, i]), 3)
-                s1 = np.repeat(np.sin(qs[:, i]), 3)
+                # col of R [k]x is K[j, col] R[:, j] (one non-zero K[j, col] = +-1 per column,
+                # so the product is R[:, j] or its negation, exactly).
+                c1 = cos3[:, i]
+                s1 = sin3[:, i]
                 axis = R[:, unit].reshape(n, 3)
                 out = np.empty_like(R)
-                for col in range(3):
-                    if col == unit:
+                for col, j, negative in self._unit_columns[i]:
+                    if j < 0:
                         out[:, col] = c1 * R[:, col] + (1.0 - c1) * R[:, col]
+                    elif negative:
+                        out[:, col] = c1 * R[:, col] - s1 * R[:, j]
                     else:
-                        j = int(np.flatnonzero(K[:, col])[0])
-                        out[:, col] = c1 * R[:, col] + s1 * (K[j, col] * R[:, j])
+                        out[:, col] = c1 * R[:, col] + s1 * R[:, j]
                 R = out
             joints.append((axis, p))
         M = self._M_last_tcp
@@ -246,6 +261,24 @@ class Kinematics:
             v[:, 1] += w * (a[:, 2] * r[:, 0] - a[:, 0] * r[:, 2])
             v[:, 2] += w * (a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0])
         return v
+
+    def tool_levers(self) -> NDArray[np.float64]:
+        """Per joint i, a bound over all configurations of |a_i x (p_tcp - o_i)|, the TCP speed
+        per unit of the joint's speed [m/s per rad/s] (a_i the joint's axis, o_i its origin in
+        the base frame), so that |v_tcp| <= sum_i lever_i |dq_i| everywhere.
+
+        p_tcp - o_i = R_i (t_(i+1) + y), with t_(i+1) the next placement in joint i's frame and
+        |y| at most the sum of the later placements' lengths (rotations keep lengths): so
+        lever_i = |k_i x t_(i+1)| + |y| (triangle inequality), k_i the axis in joint i's frame.
+        """
+        if self._levers is None:
+            nexts = [self._M_parent_joint[i][:3, 3] for i in range(1, self.dof)] + [self._M_last_tcp[:3, 3]]
+            lengths = [float(np.linalg.norm(t)) for t in nexts]
+            levers = np.array([float(np.linalg.norm(np.cross(self._axes[i], nexts[i]))) + sum(lengths[i + 1:])
+                               for i in range(self.dof)])
+            levers.setflags(write=False)
+            self._levers = levers
+        return self._levers
 
     # ------------------------------------------------------------------ IK
     def residual(self, q: NDArray[np.float64], T_base_target: NDArray[np.float64]) -> tuple[float, float]:

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from skills.motion.errors import InvalidInputError, LimitViolationError, PlanningError
 from skills.motion.kinematics import Kinematics
+from skills.motion.profile import JerkProfile
 from skills.motion.robot import PLAN_LIMIT_FRACTION, Limits
 from skills.motion.trajectory import Trajectory, sample_times
 from skills.motion.validation import as_matrix, as_vector
@@ -53,55 +54,6 @@ def _check_in_limits(field: str, q: NDArray[np.float64], limits: Limits) -> None
 
 
 # --------------------------------------------------------------------------- ruckig
-def _ruckig_evaluator(traj: ruckig.Trajectory, dof: int):  # noqa: ANN202
-    """A vectorised evaluator of a ruckig trajectory built from its jerk profiles."""
-    segments = []
-    for d in range(dof):
-        prof = traj.profiles[0][d]
-        segs: list[tuple[float, float, float, float, float]] = []  # t0, p0, v0, a0, j
-        t0 = 0.0
-        brake = prof.brake
-        if brake.duration > 0.0:
-            for k in range(len(brake.t)):
-                if brake.t[k] > 0.0:
-                    segs.append((t0, brake.p[k], brake.v[k], brake.a[k], brake.j[k]))
-                    t0 += brake.t[k]
-        for k in range(7):
-            if prof.t[k] > 0.0:
-                segs.append((t0, prof.p[k], prof.v[k], prof.a[k], prof.j[k]))
-                t0 += prof.t[k]
-        segs.append((t0, prof.p[7], prof.v[7], prof.a[7], 0.0))
-        segments.append(np.array(segs))
-    # All joints' segments in one (dof, longest, 5) table, each padded with its final
-    # (hold) segment, so one evaluation serves every joint with the same arithmetic per element.
-    longest = max(seg.shape[0] for seg in segments)
-    counts = np.array([seg.shape[0] for seg in segments])
-    table = np.empty((dof, longest, 5))
-    for d, seg in enumerate(segments):
-        table[d, : seg.shape[0]] = seg
-        table[d, seg.shape[0]:] = seg[-1]
-        table[d, seg.shape[0]:, 0] = np.inf  # padding is never searched into
-    starts = table[:, :, 0]
-    joints = np.arange(dof)[None, :]
-
-    def evaluate(ts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        ts = np.asarray(ts, dtype=float)
-        idx = np.empty((ts.shape[0], dof), dtype=np.intp)
-        for d in range(dof):
-            idx[:, d] = np.searchsorted(starts[d, : counts[d]], ts, side="right") - 1
-        idx = np.clip(idx, 0, counts[None, :] - 1)
-        s = table[joints, idx]  # (N, dof, 5)
-        t = ts[:, None] - s[:, :, 0]
-        p0, v0, a0, j = s[:, :, 1], s[:, :, 2], s[:, :, 3], s[:, :, 4]
-        t = np.where(idx == counts[None, :] - 1, 0.0, t)  # hold the final state after the end
-        q = p0 + t * (v0 + t * (a0 / 2.0 + t * j / 6.0))
-        dq = v0 + t * (a0 + t * j / 2.0)
-        ddq = a0 + t * j
-        return q, dq, ddq
-
-    return evaluate
-
-
 def plan_point_to_point(
     q_start: NDArray[np.float64] | tuple[float, ...],
     q_goal: NDArray[np.float64] | tuple[float, ...],
@@ -147,18 +99,19 @@ def plan_point_to_point(
     inp.max_jerk = list(plan.jerk)
     inp.synchronization = ruckig.Synchronization.Phase
     rtraj = ruckig.Trajectory(n)
-    evaluate = None
+    profile = None
     duration = 0.0
+    target = plan.tool_speed * TOOL_SPEED_PROBE_MARGIN
     for _ in range(TOOL_SPEED_ITERATIONS):
         result = otg.calculate(inp, rtraj)
         if result not in _OK:
             raise PlanningError("ruckig", str(result))
         duration = float(rtraj.duration)
-        evaluate = _ruckig_evaluator(rtraj, n)
+        profile = JerkProfile(rtraj, n)
         ts = sample_times(duration, TOOL_SPEED_PROBE_PERIOD_S)
-        qs, dqs, _ = evaluate(ts)
+        qs, dqs, _ = profile(ts)
         peak = float(np.linalg.norm(kin.tcp_velocities(qs, dqs), axis=1).max())
-        if peak <= plan.tool_speed * TOOL_SPEED_PROBE_MARGIN:
+        if peak <= target:
             break
         # Too fast at the tool: lower each joint's speed limit to its own peak speed times the
         # excess ratio. With phase synchronisation the TCP speed scales with the joint speeds,
@@ -168,10 +121,10 @@ def plan_point_to_point(
         inp.max_velocity = np.maximum(
             np.minimum(np.array(inp.max_velocity), peak_dq) * factor, MIN_VELOCITY_LIMIT
         ).tolist()
-    assert evaluate is not None
+    assert profile is not None
     extrema = tuple((float(e.min), float(e.max)) for e in rtraj.position_extrema)
     planning = time.perf_counter() - t_wall
-    traj = Trajectory.from_evaluator("ruckig", duration, evaluate, planning, extrema)
+    traj = Trajectory.from_evaluator("ruckig", duration, profile, planning, extrema, profile)
     verify(traj, limits, kin)
     return traj
 

@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from skills.motion.profile import JerkProfile
 
 #: Sampling period of the verifier and of the simulation step [s] (500 Hz).
 SAMPLE_PERIOD_S = 0.002
@@ -62,23 +67,50 @@ class Trajectory:
         planner: ``"ruckig"`` or ``"toppra"``.
         duration_s: total duration [s].
         evaluate: continuous evaluator, times [s] -> (q, dq, ddq).
-        times: verification sample times [s] (every ``SAMPLE_PERIOD_S``, plus the end).
-        q: sampled positions (N, dof) [rad].
-        dq: sampled velocities (N, dof) [rad/s].
-        ddq: sampled accelerations (N, dof) [rad/s^2].
         planning_time_s: wall-clock time the planner took, for benchmarks only [s].
         position_extrema: exact per-joint (min, max) [rad] when the planner reports them.
+        profile: the constant-jerk pieces (:class:`skills.motion.profile.JerkProfile`) when the
+            planner is ruckig: the verifier then checks exact extrema instead of samples.
+
+    The verification samples (``times``, ``q``, ``dq``, ``ddq``: every ``SAMPLE_PERIOD_S`` plus
+    the end, read-only) are evaluated on first use.
     """
 
     planner: str
     duration_s: float
     evaluate: Evaluator = field(repr=False, compare=False)
-    times: NDArray[np.float64] = field(repr=False, compare=False)
-    q: NDArray[np.float64] = field(repr=False, compare=False)
-    dq: NDArray[np.float64] = field(repr=False, compare=False)
-    ddq: NDArray[np.float64] = field(repr=False, compare=False)
     planning_time_s: float = 0.0
     position_extrema: tuple[tuple[float, float], ...] | None = None
+    profile: JerkProfile | None = field(default=None, repr=False, compare=False)
+
+    @functools.cached_property
+    def times(self) -> NDArray[np.float64]:
+        """Verification sample times [s] (every ``SAMPLE_PERIOD_S``, plus the end)."""
+        ts = sample_times(self.duration_s)
+        ts.setflags(write=False)
+        return ts
+
+    @functools.cached_property
+    def _samples(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        q, dq, ddq = self.evaluate(self.times)
+        for arr in (q, dq, ddq):
+            arr.setflags(write=False)
+        return q, dq, ddq
+
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """Sampled positions (N, dof) [rad]."""
+        return self._samples[0]
+
+    @property
+    def dq(self) -> NDArray[np.float64]:
+        """Sampled velocities (N, dof) [rad/s]."""
+        return self._samples[1]
+
+    @property
+    def ddq(self) -> NDArray[np.float64]:
+        """Sampled accelerations (N, dof) [rad/s^2]."""
+        return self._samples[2]
 
     @property
     def q_start(self) -> NDArray[np.float64]:
@@ -95,11 +127,7 @@ class Trajectory:
         evaluate: Evaluator,
         planning_time_s: float,
         position_extrema: tuple[tuple[float, float], ...] | None = None,
+        profile: JerkProfile | None = None,
     ) -> Trajectory:
-        ts = sample_times(duration_s)
-        evaluate = _RecentSamples(evaluate)
-        q, dq, ddq = evaluate(ts)
-        for arr in (q, dq, ddq):
-            arr.setflags(write=False)
-        ts.setflags(write=False)
-        return Trajectory(planner, float(duration_s), evaluate, ts, q, dq, ddq, planning_time_s, position_extrema)
+        return Trajectory(planner, float(duration_s), _RecentSamples(evaluate), planning_time_s,
+                          position_extrema, profile)

@@ -1,8 +1,18 @@
-"""The verifier: every trajectory is sampled and checked at 1.0 of the limits before it runs.
+"""The verifier: every trajectory is checked at 1.0 of the limits before it runs.
 
 The planners aim at ``PLAN_LIMIT_FRACTION`` (0.99) of the limits; their outputs are not trusted
 (toppra's spline parametrisation overshoots accelerations, ruckig's free version ignores the
 position limits). A trajectory that fails here raises :class:`LimitViolationError`.
+
+:func:`check` measures a trajectory on its samples (every 2 ms). :func:`verify` checks a ruckig
+trajectory that carries its constant-jerk pieces exactly instead: its position extrema (ruckig's
+own), the exact peak joint speed and acceleration of every interval between piece changes, and
+the TCP speed by the bound sum_i lever_i max |dq_i| per interval (:meth:`Kinematics.tool_levers`,
+exact per-interval joint-speed peaks); only inside intervals where that bound exceeds the limit
+are the 2 ms samples evaluated, as :func:`check` takes them. A sample that :func:`check` rejects
+is rejected here too; a joint speed or acceleration over its limit between samples is rejected
+here only. (The bound is 3 to 5 times the true peak on capped moves: it spares the slow
+intervals, the accelerations and decelerations near rest, not the cruise.)
 """
 
 from __future__ import annotations
@@ -10,9 +20,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from skills.motion.errors import LimitViolationError, Violation
 from skills.motion.kinematics import Kinematics
+from skills.motion.profile import JerkProfile
 from skills.motion.robot import Limits
 from skills.motion.trajectory import Trajectory
 
@@ -22,6 +34,8 @@ VERIFY_LIMIT_FRACTION = 1.0
 VERIFY_RELATIVE_TOLERANCE = 1e-9
 #: Absolute slack on joint positions [rad] for floating-point noise only.
 VERIFY_POSITION_TOLERANCE_RAD = 1e-9
+#: Relative margin on the TCP-speed bound for its own floating-point rounding.
+BOUND_ROUNDING = 1e-12
 
 
 @dataclass(frozen=True)
@@ -33,7 +47,9 @@ class VerificationReport:
         samples: number of samples checked.
         peak_velocity_ratio: max over samples and joints of |dq| / v_max.
         peak_acceleration_ratio: max of |ddq| / a_max.
-        peak_tool_speed_mps: max TCP speed [m/s].
+        peak_tool_speed_mps: max TCP speed over the samples [m/s] (from :func:`verify` on a
+            ruckig profile: over the samples it evaluated, or the largest bound when the bounds
+            decided everywhere; see module).
         min_position_margin_rad: smallest distance of a sample to a position limit [rad].
         violations: the worst violation per quantity and joint (empty when accepted).
     """
@@ -96,9 +112,83 @@ def check(traj: Trajectory, limits: Limits, kin: Kinematics) -> VerificationRepo
     )
 
 
+def tool_speed_bounds(profile: JerkProfile, kin: Kinematics) -> NDArray[np.float64]:
+    """Per interval of ``profile`` an upper bound of the TCP speed over it [m/s]:
+    sum_i lever_i max |dq_i| with the exact per-interval joint-speed peaks (see module)."""
+    levers = kin.tool_levers()
+    bounds: NDArray[np.float64] = (profile.intervals().peak_velocity @ levers) * (1.0 + BOUND_ROUNDING)
+    return bounds
+
+
+def check_profile(traj: Trajectory, limits: Limits, kin: Kinematics) -> VerificationReport:
+    """Check a ruckig ``traj`` with its constant-jerk pieces (see module) without raising."""
+    profile = traj.profile
+    if profile is None or traj.position_extrema is None:
+        raise ValueError("check_profile needs a trajectory with its profile and position extrema")
+    lim = limits.arrays()
+    f = VERIFY_LIMIT_FRACTION * (1.0 + VERIFY_RELATIVE_TOLERANCE)
+    violations: list[Violation] = []
+    ext = np.array(traj.position_extrema)
+    q_lo, q_hi = ext[:, 0], ext[:, 1]
+    margin = np.minimum(q_lo - lim["position_min"], lim["position_max"] - q_hi)
+    for j in np.flatnonzero(margin < -VERIFY_POSITION_TOLERANCE_RAD):
+        low = q_lo[j] < lim["position_min"][j]
+        k = int(np.argmin(traj.q[:, j]) if low else np.argmax(traj.q[:, j]))
+        violations.append(
+            Violation(
+                "position", int(j), float(traj.times[k]),
+                float(q_lo[j] if low else q_hi[j]),
+                float(lim["position_min"][j] if low else lim["position_max"][j]),
+            )
+        )
+    iv = profile.intervals()
+    peaks = {}
+    for name, arr, at in (("velocity", iv.peak_velocity, iv.peak_velocity_time_s),
+                          ("acceleration", iv.peak_acceleration, iv.peak_acceleration_time_s)):
+        ratio = arr / lim[name]
+        peaks[name] = float(ratio.max())
+        for j in np.flatnonzero(ratio.max(axis=0) > f):
+            k = int(np.argmax(ratio[:, j]))
+            violations.append(Violation(name, int(j), float(at[k, j]), float(arr[k, j]), float(lim[name][j])))
+    # TCP speed: the 2 ms samples (as check() takes them) inside the intervals whose bound
+    # exceeds the limit; elsewhere the bound decides.
+    limit = limits.tool_speed * f
+    bounds = tool_speed_bounds(profile, kin)
+    open_ = np.flatnonzero(bounds > limit)
+    peak_tool = float(bounds.max()) if open_.size == 0 else 0.0
+    samples = 0
+    if open_.size:
+        ts = np.asarray(traj.times)
+        inside = np.zeros(ts.shape[0], dtype=bool)
+        for m in open_:
+            inside |= (ts >= iv.start_s[m]) & (ts <= iv.end_s[m])
+        ts = ts[inside]
+        samples = int(ts.shape[0])
+        if samples:
+            q, dq, _ = profile(ts)
+            speed = np.linalg.norm(kin.tcp_velocities(q, dq), axis=1)
+            k = int(np.argmax(speed))
+            peak_tool = float(speed[k])
+            if speed[k] > limit:
+                violations.append(Violation("tool_speed", None, float(ts[k]), float(speed[k]), limits.tool_speed))
+    return VerificationReport(
+        duration_s=traj.duration_s,
+        samples=samples,
+        peak_velocity_ratio=peaks["velocity"],
+        peak_acceleration_ratio=peaks["acceleration"],
+        peak_tool_speed_mps=peak_tool,
+        min_position_margin_rad=float(margin.min()),
+        violations=tuple(violations),
+    )
+
+
 def verify(traj: Trajectory, limits: Limits, kin: Kinematics) -> VerificationReport:
-    """Check ``traj`` and raise :class:`LimitViolationError` if any sample exceeds a limit."""
-    report = check(traj, limits, kin)
+    """Check ``traj`` (exactly where it carries its ruckig profile, else on its samples) and
+    raise :class:`LimitViolationError` if it exceeds a limit."""
+    if traj.profile is not None and traj.position_extrema is not None:
+        report = check_profile(traj, limits, kin)
+    else:
+        report = check(traj, limits, kin)
     if not report.ok:
         raise LimitViolationError(traj.planner, report.violations)
     return report

@@ -22,7 +22,7 @@ from skills.motion import (
     verify,
 )
 from skills.motion.kinematics import IK_MAX_POSITION_RESIDUAL_M, IK_MAX_ROTATION_RESIDUAL_RAD
-from skills.motion.planning import _ruckig_evaluator
+from skills.motion.profile import JerkProfile
 from skills.motion.verify import VERIFY_RELATIVE_TOLERANCE
 
 TOL = 1.0 + VERIFY_RELATIVE_TOLERANCE
@@ -152,7 +152,7 @@ def test_ruckig_evaluator_matches_at_time(limits: Limits) -> None:
         tr = ruckig.Trajectory(6)
         otg.calculate(inp, tr)
         ts = np.linspace(0.0, tr.duration + 0.2, 97)
-        q, dq, ddq = _ruckig_evaluator(tr, 6)(ts)
+        q, dq, ddq = JerkProfile(tr, 6)(ts)
         ref = np.array([np.concatenate(tr.at_time(float(t))[:3]) for t in ts if t <= tr.duration])
         n = ref.shape[0]
         assert np.allclose(q[:n], ref[:, :6], atol=1e-9)

@@ -1,0 +1,136 @@
+"""A ruckig trajectory as per-joint cubic pieces: vectorised evaluation and exact extrema.
+
+ruckig's jerk-limited profiles are piecewise cubic in position (constant jerk per piece). Over an
+interval in which no joint changes piece, a joint's acceleration is linear (extrema at the
+interval's ends) and its velocity quadratic (extrema at the ends or where the acceleration is
+zero). :meth:`JerkProfile.intervals` gives those exact per-interval extrema; the verifier and the
+planner's tool-speed probe bound the TCP speed with them (see :mod:`skills.motion.verify`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+
+@dataclass(frozen=True)
+class Intervals:
+    """The profile cut where any joint changes piece, with exact extrema per interval.
+
+    Attributes:
+        start_s: (K,) interval starts [s]; end_s: (K,) interval ends [s].
+        peak_velocity: (K, dof) max |dq| of each joint over each closed interval [rad/s].
+        peak_velocity_time_s: (K, dof) a time where it is reached [s].
+        peak_acceleration: (K, dof) max |ddq| over each closed interval [rad/s^2].
+        peak_acceleration_time_s: (K, dof) a time where it is reached [s].
+    """
+
+    start_s: NDArray[np.float64]
+    end_s: NDArray[np.float64]
+    peak_velocity: NDArray[np.float64]
+    peak_velocity_time_s: NDArray[np.float64]
+    peak_acceleration: NDArray[np.float64]
+    peak_acceleration_time_s: NDArray[np.float64]
+
+
+class JerkProfile:
+    """Per-joint constant-jerk pieces of a ruckig trajectory (brake pre-trajectory included).
+
+    Args:
+        traj: a calculated ``ruckig.Trajectory``.
+        dof: its number of joints.
+    """
+
+    def __init__(self, traj: Any, dof: int) -> None:  # noqa: ANN401 - ruckig's pybind type
+        segments = []
+        for d in range(dof):
+            prof = traj.profiles[0][d]
+            segs: list[tuple[float, float, float, float, float]] = []  # t0, p0, v0, a0, j
+            t0 = 0.0
+            brake = prof.brake
+            if brake.duration > 0.0:
+                for k in range(len(brake.t)):
+                    if brake.t[k] > 0.0:
+                        segs.append((t0, brake.p[k], brake.v[k], brake.a[k], brake.j[k]))
+                        t0 += brake.t[k]
+            for k in range(7):
+                if prof.t[k] > 0.0:
+                    segs.append((t0, prof.p[k], prof.v[k], prof.a[k], prof.j[k]))
+                    t0 += prof.t[k]
+            segs.append((t0, prof.p[7], prof.v[7], prof.a[7], 0.0))
+            segments.append(np.array(segs))
+        self.dof = dof
+        self.duration_s = float(traj.duration)
+        # All joints' segments in one (dof, longest, 5) table, each padded with its final
+        # (hold) segment, so one evaluation serves every joint with the same arithmetic per element.
+        longest = max(seg.shape[0] for seg in segments)
+        self.counts = np.array([seg.shape[0] for seg in segments])
+        table = np.empty((dof, longest, 5))
+        for d, seg in enumerate(segments):
+            table[d, : seg.shape[0]] = seg
+            table[d, seg.shape[0]:] = seg[-1]
+            table[d, seg.shape[0]:, 0] = np.inf  # padding is never searched into
+        self.table = table
+        self._joints = np.arange(dof)[None, :]
+        self._intervals: Intervals | None = None
+
+    def _pieces(self, ts: NDArray[np.float64]) -> NDArray[np.intp]:
+        """(N, dof) index of each joint's piece at times ``ts``."""
+        idx = np.empty((ts.shape[0], self.dof), dtype=np.intp)
+        starts = self.table[:, :, 0]
+        for d in range(self.dof):
+            idx[:, d] = np.searchsorted(starts[d, : self.counts[d]], ts, side="right") - 1
+        clipped: NDArray[np.intp] = np.clip(idx, 0, self.counts[None, :] - 1)
+        return clipped
+
+    def __call__(self, ts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """(q, dq, ddq), each (N, dof), at times ``ts`` (N,) [s]; the final state held after the end."""
+        ts = np.asarray(ts, dtype=float)
+        idx = self._pieces(ts)
+        s = self.table[self._joints, idx]  # (N, dof, 5)
+        t = ts[:, None] - s[:, :, 0]
+        p0, v0, a0, j = s[:, :, 1], s[:, :, 2], s[:, :, 3], s[:, :, 4]
+        t = np.where(idx == self.counts[None, :] - 1, 0.0, t)  # hold the final state after the end
+        q = p0 + t * (v0 + t * (a0 / 2.0 + t * j / 6.0))
+        dq = v0 + t * (a0 + t * j / 2.0)
+        ddq = a0 + t * j
+        return q, dq, ddq
+
+    def intervals(self) -> Intervals:
+        """The exact per-interval extrema of |dq| and |ddq| (computed once)."""
+        if self._intervals is not None:
+            return self._intervals
+        starts = self.table[:, :, 0]
+        cuts = np.unique(np.concatenate([[0.0, self.duration_s], starts[np.isfinite(starts)]]))
+        cuts = cuts[(cuts >= 0.0) & (cuts <= self.duration_s)]
+        if cuts.shape[0] < 2:
+            cuts = np.array([0.0, max(self.duration_s, 0.0)])
+        lo, hi = cuts[:-1], cuts[1:]
+        idx = self._pieces((lo + hi) / 2.0)  # (K, dof): the piece each joint is in
+        s = self.table[self._joints, idx]  # (K, dof, 5)
+        final = idx == self.counts[None, :] - 1
+        t0 = s[:, :, 0]
+        v0, a0, j = s[:, :, 2], s[:, :, 3], s[:, :, 4]
+        # Local times of the interval's ends and of the velocity's stationary point (a = 0).
+        t_lo = np.where(final, 0.0, lo[:, None] - t0)
+        t_hi = np.where(final, 0.0, hi[:, None] - t0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_st = np.where(j != 0.0, -a0 / j, t_lo)
+        t_st = np.where((t_st > t_lo) & (t_st < t_hi), t_st, t_lo)
+        cand = np.stack([t_lo, t_hi, t_st])  # (3, K, dof)
+        vel = np.abs(v0 + cand * (a0 + cand * j / 2.0))
+        acc = np.abs(a0 + cand[:2] * j)
+        kv = vel.argmax(axis=0)
+        ka = acc.argmax(axis=0)
+        rows, cols = np.indices(kv.shape)
+        self._intervals = Intervals(
+            start_s=lo, end_s=hi,
+            peak_velocity=vel[kv, rows, cols],
+            peak_velocity_time_s=np.where(final, lo[:, None], cand[kv, rows, cols] + t0),
+            peak_acceleration=acc[ka, rows, cols],
+            peak_acceleration_time_s=np.where(final, lo[:, None], cand[ka, rows, cols] + t0),
+        )
+        return self._intervals
