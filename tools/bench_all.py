@@ -5,9 +5,10 @@ same run (a figure, never a timed test):
     .venv/bin/python tools/bench_all.py [--quick]
 
 Columns: the measure, the reference, their ratio, the goal. CPU time (``time.process_time``),
-medians of repeats. ``--quick`` skips the heater run (about 20 s of CPU).
+medians of repeats. ``--quick`` skips the heater runs (about 40 s of CPU).
 
-1. heater run: simulated time per CPU second, against raw pybullet stepping the same cell;
+1. heater run: simulated time per CPU second, against raw pybullet stepping the same cell, with
+   the default safety monitor and with the whole-body one (``--safety-samples``);
 2. the compiled heater policy tree's tick per node, against a plain py_trees tree of the same shape;
 3. the capped point-to-point move's duration against max(joint time-optimal, toppra optimum
    with the tool cap on the same straight joint path), median and 95th percentile;
@@ -73,15 +74,17 @@ def raw_stepping_speed(cell: Cell, steps: int = 4000) -> float:
     return steps / SIM_RATE_HZ / (time.process_time() - t0)
 
 
-def heater_run_speed() -> tuple[float, float]:
-    """(simulated s per CPU s, simulated s) of ``cobot run recipes/heater.yaml --seed 0``."""
+def heater_run_speed(whole_body: bool = False) -> tuple[float, float]:
+    """(simulated s per CPU s, simulated s) of ``cobot run recipes/heater.yaml --seed 0``
+    (with ``--safety-samples FILE``, the whole-body safety monitor, when ``whole_body``)."""
     from trees.cli import main
 
     with tempfile.TemporaryDirectory() as out:
         buf = io.StringIO()
+        extra = ["--safety-samples", str(Path(out) / "safety.jsonl")] if whole_body else []
         t0 = time.process_time()
         with contextlib.redirect_stdout(buf):
-            status = main(["run", str(ROOT / "recipes/heater.yaml"), "--seed", "0", "--out", out])
+            status = main(["run", str(ROOT / "recipes/heater.yaml"), "--seed", "0", "--out", out, *extra])
         cpu = time.process_time() - t0
         if status != 0:
             raise SystemExit(f"the heater run failed (status {status})")
@@ -239,6 +242,10 @@ def main() -> None:
         rows.append((f"heater run ({sim:.1f} s simulated), sim / CPU time", f"{speed:.1f} x real time",
                      f"raw stepping at {SIM_RATE_HZ} Hz: {raw:.1f} x", f"{raw / speed:.1f} x slower",
                      ">= 15 x real time, <= 3 x raw"))
+        body, body_sim = heater_run_speed(whole_body=True)
+        rows.append((f"heater run, whole-body safety (--safety-samples; {body_sim:.1f} s simulated), sim / CPU",
+                     f"{body:.1f} x real time", f"raw stepping at {SIM_RATE_HZ} Hz: {raw:.1f} x",
+                     f"{raw / body:.1f} x slower", ">= 15 x real time, <= 3 x raw"))
     else:
         rows.append(("raw pybullet stepping of the cell", "-", f"{raw:.1f} x real time at {SIM_RATE_HZ} Hz", "-", "-"))
     ours, ref, nodes, plain_nodes = tick_cost()

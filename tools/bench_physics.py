@@ -65,6 +65,7 @@ def run_once(name: str, iterations: int) -> dict[str, Any]:
     """One shipped recipe (or the demo) at ``iterations``: its outcome and the physics' CPU."""
     from trees.cli import main as cobot
 
+    setting = cell_module.SOLVER_ITERATIONS
     cell_module.SOLVER_ITERATIONS = iterations
     reports: list[Any] = []
     step_cpu = [0.0]
@@ -95,37 +96,59 @@ def run_once(name: str, iterations: int) -> dict[str, Any]:
             with contextlib.redirect_stdout(io.StringIO()):
                 status = cobot(argv)
             cpu = time.process_time() - t0
-            report = json.loads((Path(out) / "report.json").read_text())
+            report_file = Path(out) / "report.json"
+            report = json.loads(report_file.read_text()) if report_file.exists() else None
             records = [json.loads(line) for line in (Path(out) / "run.jsonl").read_text().splitlines()]
     finally:
         Cell.execute_steps, Cell.__init__ = orig_execute, orig_init  # type: ignore[method-assign]
-        cell_module.SOLVER_ITERATIONS = 100
+        cell_module.SOLVER_ITERATIONS = setting
+    common = {
+        "status": status, "cpu": cpu, "step_cpu": step_cpu[0],
+        "track": max((r.max_tracking_error_rad for r in reports), default=0.0),
+        "track_tool": max((r.max_tool_tracking_error_m for r in reports), default=0.0),
+    }
+    if report is None:  # a plan (the robot assembles the product): per-part records
+        parts = [r for r in records if r.get("record") == "part"]
+        (summary,) = [r for r in records if r.get("record") == "summary"]
+        return {**common, "plan": True, "parts": len(parts), "joined": sum(bool(r["joined"]) for r in parts),
+                "fallen": len(summary["fallen"]), "sim": summary["sim_time_s"],
+                "trajectories": summary["trajectories"],
+                "position": max(r["position_error_mm"] for r in parts),
+                "angle": max(r["orientation_error_deg"] for r in parts)}
     states = [r["state"] for r in records if r.get("event") == "perceived"]
     return {
-        "status": status, "result": report["status"], "cycle": report["cycle_s"], "actions": report["actions"],
+        **common, "plan": False, "result": report["status"], "cycle": report["cycle_s"], "actions": report["actions"],
         "failed": report["failed_actions"], "trajectories": report["trajectories"],
         "states": hashlib.sha256("\n".join(states).encode()).hexdigest()[:8], "n_states": len(states),
         "separation": report["min_separation"], "peak_v": report["peak_velocity_ratio"],
         "peak_a": report["peak_acceleration_ratio"],
-        "track": max((r.max_tracking_error_rad for r in reports), default=0.0),
-        "track_tool": max((r.max_tool_tracking_error_m for r in reports), default=0.0),
-        "cpu": cpu, "step_cpu": step_cpu[0],
     }
 
 
 def runs(iterations: list[int]) -> None:
+    results = {(name, n): run_once(name, n) for name in RUNS for n in iterations}
     print("| run | solver iterations | result | cycle | actions (failed) | perceived states (hash) "
           "| trajectories | min separation | peak velocity / acceleration ratio "
           "| worst tracking error (joint / TCP) | CPU (in stepSimulation) |")
     print("|" + " --- |" * 11)
-    for name in RUNS:
-        for n in iterations:
-            m = run_once(name, n)
-            sep = "-" if m["separation"] is None else f"{m['separation'] * 1000:.2f} mm"
-            print(f"| {name} | {n} | {m['result']} (exit {m['status']}) | {m['cycle']:.2f} s "
-                  f"| {m['actions']} ({m['failed']}) | {m['n_states']} ({m['states']}) | {m['trajectories']} | {sep} "
-                  f"| {m['peak_v']:.4f} / {m['peak_a']:.4f} | {m['track'] * 1000:.2f} mrad / {m['track_tool'] * 1000:.2f} mm "
-                  f"| {m['cpu']:.1f} s ({m['step_cpu']:.1f} s) |", flush=True)
+    for (name, n), m in results.items():
+        if m["plan"]:
+            continue
+        sep = "-" if m["separation"] is None else f"{m['separation'] * 1000:.2f} mm"
+        print(f"| {name} | {n} | {m['result']} (exit {m['status']}) | {m['cycle']:.2f} s "
+              f"| {m['actions']} ({m['failed']}) | {m['n_states']} ({m['states']}) | {m['trajectories']} | {sep} "
+              f"| {m['peak_v']:.4f} / {m['peak_a']:.4f} | {m['track'] * 1000:.2f} mrad / {m['track_tool'] * 1000:.2f} mm "
+              f"| {m['cpu']:.1f} s ({m['step_cpu']:.1f} s) |")
+    print()
+    print("| plan | solver iterations | exit | parts joined | fallen | worst placement (position / angle) "
+          "| trajectories | sim time | worst tracking error (joint / TCP) | CPU (in stepSimulation) |")
+    print("|" + " --- |" * 10)
+    for (name, n), m in results.items():
+        if not m["plan"]:
+            continue
+        print(f"| {name} | {n} | {m['status']} | {m['joined']} / {m['parts']} | {m['fallen']} "
+              f"| {m['position']:.2f} mm / {m['angle']:.2f} deg | {m['trajectories']} | {m['sim']:.2f} s "
+              f"| {m['track'] * 1000:.2f} mrad / {m['track_tool'] * 1000:.2f} mm | {m['cpu']:.1f} s ({m['step_cpu']:.1f} s) |")
 
 
 def main() -> None:

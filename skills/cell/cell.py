@@ -49,9 +49,10 @@ CONTROL_PERIOD_S = 1.0 / CONTROL_RATE_HZ
 SIM_RATE_HZ = 500
 SIM_PERIOD_S = SAMPLE_PERIOD_S
 SUBSTEPS = round(SIM_RATE_HZ / CONTROL_RATE_HZ)
-#: pybullet's constraint-solver iterations per physics step (its default is 50; see
-#: docs/performance.md for what 100, 50 and 25 give: ``tools/bench_physics.py``).
-SOLVER_ITERATIONS = 100
+#: pybullet's constraint-solver iterations per physics step (pybullet's default). 100 gave the
+#: same grasps, joins, placements and tracking at 1.4 x the physics' CPU: docs/performance.md,
+#: ``tools/bench_physics.py --runs``.
+SOLVER_ITERATIONS = 50
 #: A trajectory must start within this distance of the measured joint positions [rad].
 START_TOLERANCE_RAD = 0.01
 #: Table top at z = 0 (the cell frame: origin at the robot base, z up).
