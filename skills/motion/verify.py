@@ -4,15 +4,17 @@ The planners aim at ``PLAN_LIMIT_FRACTION`` (0.99) of the limits; their outputs 
 (toppra's spline parametrisation overshoots accelerations, ruckig's free version ignores the
 position limits). A trajectory that fails here raises :class:`LimitViolationError`.
 
-:func:`check` measures a trajectory on its samples (every 2 ms). :func:`verify` checks a ruckig
-trajectory that carries its constant-jerk pieces exactly instead: its position extrema (ruckig's
-own), the exact peak joint speed and acceleration of every interval between piece changes, and
-the TCP speed by the bound sum_i lever_i max |dq_i| per interval (:meth:`Kinematics.tool_levers`,
-exact per-interval joint-speed peaks); only inside intervals where that bound exceeds the limit
-are the 2 ms samples evaluated, as :func:`check` takes them. A sample that :func:`check` rejects
-is rejected here too; a joint speed or acceleration over its limit between samples is rejected
-here only. (The bound is 3 to 5 times the true peak on capped moves: it spares the slow
-intervals, the accelerations and decelerations near rest, not the cruise.)
+:func:`check` measures a trajectory on its samples (every 2 ms); :func:`verify` uses it.
+:func:`check_profile` checks a ruckig trajectory that carries its constant-jerk pieces exactly
+instead: its position extrema (ruckig's own), the exact peak joint speed and acceleration of
+every interval between piece changes, and the TCP speed by the bound sum_i lever_i max |dq_i|
+per interval (:meth:`Kinematics.tool_levers`); only inside intervals where that bound exceeds
+the limit are the 2 ms samples evaluated, as :func:`check` takes them. A sample that
+:func:`check` rejects is rejected there too; a joint speed or acceleration over its limit between
+samples is rejected there only. It is the tests' stricter check of the planner, not the
+planner's: the bound is 3 to 5 times the true peak on capped moves, so most samples are still
+evaluated, and it measured slower than :func:`check` (1.2 against 0.8 ms a move, sampling
+included; docs/performance.md).
 """
 
 from __future__ import annotations
@@ -183,12 +185,9 @@ def check_profile(traj: Trajectory, limits: Limits, kin: Kinematics) -> Verifica
 
 
 def verify(traj: Trajectory, limits: Limits, kin: Kinematics) -> VerificationReport:
-    """Check ``traj`` (exactly where it carries its ruckig profile, else on its samples) and
-    raise :class:`LimitViolationError` if it exceeds a limit."""
-    if traj.profile is not None and traj.position_extrema is not None:
-        report = check_profile(traj, limits, kin)
-    else:
-        report = check(traj, limits, kin)
+    """Check ``traj`` on its samples (:func:`check`) and raise :class:`LimitViolationError` if
+    any sample exceeds a limit."""
+    report = check(traj, limits, kin)
     if not report.ok:
         raise LimitViolationError(traj.planner, report.violations)
     return report

@@ -1,4 +1,5 @@
-"""The exact verifier of ruckig trajectories (their constant-jerk pieces) against the sampled one."""
+"""The exact check of ruckig trajectories (their constant-jerk pieces) against the sampled verifier:
+the planner's moves stay within the limits between samples too."""
 
 from __future__ import annotations
 
@@ -84,9 +85,8 @@ def test_exact_check_rejects_a_profile_planned_past_the_limits(kin: Kinematics, 
         verify(traj, limits, kin)
 
 
-def test_samples_are_evaluated_on_first_use_and_are_the_evaluator_s(kin: Kinematics, limits: Limits) -> None:
+def test_samples_are_the_evaluator_s_and_read_only(kin: Kinematics, limits: Limits) -> None:
     traj = plan_point_to_point(HOME_Q, np.array(HOME_Q) + 0.4, limits, kin)
-    assert "_samples" not in traj.__dict__  # planning and verification needed no samples
     q, dq, ddq = traj.evaluate(np.asarray(traj.times))
     assert np.array_equal(traj.q, q) and np.array_equal(traj.dq, dq) and np.array_equal(traj.ddq, ddq)
     assert not traj.q.flags.writeable and not traj.times.flags.writeable
