@@ -177,6 +177,11 @@ class ScheduledAction(SkillSequence):
         super().__init__(spec.action.id, memory=True, children=children)
 
     @property
+    def skill_action(self) -> Action:
+        # the record may sit inside the side-by-side branch, not among the direct children
+        return self.spec.action
+
+    @property
     def n(self) -> int:
         return self.entry.n if self.entry is not None else len(self.schedule.entries)
 
