@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from skills.cell.cell import TCP_LINK
-from skills.human.collision import HumanCollisionBodies
+from skills.human.body import BodyPart
 from skills.safety.monitor import RegionVerdict, WholeBodyMonitor
 from skills.safety.pfl import BODY_REGIONS_FILE, effective_robot_mass
 from skills.safety.proximity import Proximity
@@ -30,17 +30,9 @@ def _v(xs: Any) -> list[float]:
     return [_r(x) for x in np.asarray(xs, dtype=float).ravel()]
 
 
-def capsule_record(bodies: HumanCollisionBodies, name: str) -> dict[str, Any]:
-    """The capsule standing for body part ``name`` as it is in the physics world: end points
-    (the segment, lengthened symmetrically to the capsule's rounded length) and radius [m]."""
-    part = bodies.parts[name]
-    a, b = np.asarray(part.a), np.asarray(part.b)
-    mid, d = (a + b) / 2.0, b - a
-    n = float(np.linalg.norm(d))
-    half = bodies.capsule_length(name) / 2.0
-    u = d / n if n > 1e-12 else np.zeros(3)
-    return {"part": name, "region": part.region, "a": _v(mid - half * u), "b": _v(mid + half * u),
-            "radius": _r(part.radius)}
+def capsule_record(part: BodyPart) -> dict[str, Any]:
+    """The capsule of a body part, as the distances were measured to it: end points and radius [m]."""
+    return {"part": part.name, "region": part.region, "a": _v(part.a), "b": _v(part.b), "radius": _r(part.radius)}
 
 
 class AuditRecorder:
@@ -75,6 +67,8 @@ class AuditRecorder:
                 "moving_mass_kg": _r(effective_robot_mass(0.0) * 2.0),
             },
             "limits_file": BODY_REGIONS_FILE.read_text(encoding="utf-8"),
+            "robot_capsules": [{"link": c.name, "a": _v(c.a), "b": _v(c.b), "radius": _r(c.radius)}
+                               for c in self.world.proximity.link_capsules],
         }
 
     def __call__(self, t: float, prox: Proximity | None, scale: float, mode: str,
@@ -89,13 +83,15 @@ class AuditRecorder:
         parts = []
         for name in carried:
             pos, orn = cell.p.getBasePositionAndOrientation(cell.part_ids[name])
+            a, b, r = self.world.proximity.part_capsule(name)
             parts.append({"part": name, "position": _v(pos), "orientation": _v(orn),
-                          "size": _v(cell.part_types[name].size)})
-        bodies = self.world.body
+                          "size": _v(cell.part_types[name].size),
+                          "capsule": {"a": _v(a), "b": _v(b), "radius": _r(r)}})
+        body = self.world.proximity.last_parts
         record: dict[str, Any] = {
             "record": "sample", "t": _r(t), "q": _v(q), "dq": _v(dq), "q_cmd": _v(q_cmd), "dq_cmd": _v(dq_cmd),
             "finger_q": _v([s[0] for s in cell.p.getJointStates(cell.robot_id, cell.finger_joints)]),
-            "carried": parts, "body": [capsule_record(bodies, n) for n in sorted(bodies.parts)],
+            "carried": parts, "body": [capsule_record(q) for q in sorted(body, key=lambda q: q.name)],
             "scale": _r(scale), "mode": mode, "fault": fault,
         }
         if prox is not None:

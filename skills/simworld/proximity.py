@@ -1,13 +1,20 @@
-"""Whole-body proximity in the cell's pybullet world, each control period.
+"""Whole-body proximity in the simulated cell, each control period, by exact capsule distances.
 
-For every body part of the simulated human (:class:`skills.human.collision.HumanCollisionBodies`)
-the nearest point of the robot (every link, the gripper, and the carried part with whatever is
-joined to it) by ``getClosestPoints`` on the cell's one client; the speed of that robot point,
-measured (from the measured joint velocities, by the serial chain ``sum_j dq_j a_j x (p - o_j)``)
-and a bound of it at time scale 1 (``sum_j |dq_j| |a_j x (p - o_j)|`` with the running
-trajectory's largest ``|dq/dtau|`` over the next 0.3 s of it); whether the
-part is within :data:`CLAMP_GAP_M` of the table or of a part the person does not hold (where it
-could be pinched); and the robot point's speed into the body along the contact normal.
+The robot is a set of capsules that enclose its collision geometry (one per link with geometry:
+the UR10's links, the gripper's palm and fingers; and one per carried part, around its collision
+geometry; :mod:`skills.simworld.robot_capsules`), posed each period from the link frames of the
+measured joint positions; the person is the capsules of :func:`skills.human.body.body_parts`.
+For every body part: the nearest robot capsule and the nearest points
+(:func:`skills.safety.capsules.capsule_distances`, conservative: never farther than the robot
+itself); the speed of that robot point, measured (from the measured joint velocities, by the
+serial chain ``sum_j dq_j a_j x (p - o_j)``) and a bound of it at time scale 1
+(``sum_j |dq_j| |a_j x (p - o_j)|`` with the running trajectory's largest ``|dq/dtau|`` over the
+next 0.3 s of it); whether the part is within :data:`CLAMP_GAP_M` of the table top or of a part
+the person does not hold (where it could be pinched; the parts by their enclosing capsules, so
+it errs towards clamped); and the robot point's speed into the body along the normal.
+
+Cost: one ``getLinkStates`` call and a few numpy operations a period (``tools/bench_safety.py
+--distances`` measures it against pybullet's ``getClosestPoints`` from every link).
 """
 
 from __future__ import annotations
@@ -18,11 +25,14 @@ from typing import Any
 import numpy as np
 
 from skills.cell import Cell
+from skills.cell.cell import TABLE_CENTER, TABLE_SIZE
 from skills.cell.gripper import GRIPPER
-from skills.human.collision import HumanCollisionBodies
+from skills.human.body import BodyPart
+from skills.safety.capsules import capsule_distances
 from skills.safety.proximity import Proximity, RegionProximity
+from skills.simworld.robot_capsules import LinkCapsule, fit_link_capsules, part_capsule
 
-#: Farthest distance [m] queried; a part farther from the robot counts as this far.
+#: Farthest distance [m] reported; a part farther from the robot counts as this far.
 QUERY_DISTANCE_M = 1.5
 #: A part within this gap [m] of the table or a part it does not hold could be clamped.
 CLAMP_GAP_M = 0.03
@@ -30,40 +40,57 @@ CLAMP_GAP_M = 0.03
 LOOKAHEAD_M = 0.10
 #: Clamping is checked for parts within this distance [m] of the robot (beyond it SSM rules).
 CLAMP_CHECK_RANGE_M = 0.5
+_TABLE_TOP = TABLE_CENTER[2] + TABLE_SIZE[2] / 2.0
+_TABLE_LO = np.array([TABLE_CENTER[0] - TABLE_SIZE[0] / 2.0, TABLE_CENTER[1] - TABLE_SIZE[1] / 2.0])
+_TABLE_HI = np.array([TABLE_CENTER[0] + TABLE_SIZE[0] / 2.0, TABLE_CENTER[1] + TABLE_SIZE[1] / 2.0])
+
+
+def _rotations(quats: np.ndarray) -> np.ndarray:
+    """Rotation matrices (n, 3, 3) of quaternions (n, 4) (x, y, z, w)."""
+    x, y, z, w = quats.T
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], axis=-1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], axis=-1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], axis=-1),
+    ], axis=1)
 
 
 class CellProximity:
     """``measure(t, robot_state) -> Proximity`` for the cell (see the module doc).
 
-    ``carried()`` gives the bodies the robot carries now (the gripped part and the parts
-    joined to it); ``held_by_human()`` those the person holds.
+    ``parts()`` gives the person's body capsules now; ``carried()`` the bodies the robot carries
+    now (the gripped part and the parts joined to it); ``held_by_human()`` those the person holds.
     """
 
-    def __init__(self, cell: Cell, bodies: HumanCollisionBodies,
+    def __init__(self, cell: Cell, parts: Callable[[], Sequence[BodyPart]],
                  carried: Callable[[], Sequence[str]], held_by_human: Callable[[], Sequence[str]]) -> None:
         self.cell = cell
-        self.bodies = bodies
+        self.parts = parts
         self.carried = carried
         self.held_by_human = held_by_human
         p = cell.p
-        self._link_names = {-1: p.getBodyInfo(cell.robot_id)[0].decode()}
-        for j in range(p.getNumJoints(cell.robot_id)):
-            self._link_names[j] = p.getJointInfo(cell.robot_id, j)[12].decode()
+        #: The robot's enclosing capsules (in link frames), fitted once.
+        self.link_capsules: tuple[LinkCapsule, ...] = fit_link_capsules(p, cell.robot_id)
+        self._links = [c.link for c in self.link_capsules]
+        self._la = np.array([c.a for c in self.link_capsules])
+        self._lb = np.array([c.b for c in self.link_capsules])
+        self._lr = np.array([c.radius for c in self.link_capsules])
+        self._lchain = np.array([self._chain(c.link) for c in self.link_capsules])
+        self._part_capsules: dict[str, tuple[np.ndarray, np.ndarray, float]] = {}
         self._axes_local = [np.array(p.getJointInfo(cell.robot_id, j)[13], dtype=float) for j in cell.arm_joints]
+        #: The body capsules of the last measurement (what the distances were taken to).
+        self.last_parts: tuple[BodyPart, ...] = ()
 
-    # ------------------------------------------------------------------ kinematics
-    def _joint_frames(self) -> tuple[np.ndarray, np.ndarray]:
-        """World origins (6, 3) and axes (6, 3) of the arm joints at the measured positions."""
-        p = self.cell.p
-        states = p.getLinkStates(self.cell.robot_id, self.cell.arm_joints, computeForwardKinematics=True)
-        origins = np.array([s[4] for s in states])
-        axes = np.array([np.array(p.getMatrixFromQuaternion(s[5])).reshape(3, 3) @ a
-                         for s, a in zip(states, self._axes_local, strict=True)])
-        return origins, axes
+    def part_capsule(self, name: str) -> tuple[np.ndarray, np.ndarray, float]:
+        """The capsule ``(a, b, r)`` enclosing part ``name`` in its body frame (fitted once)."""
+        cap = self._part_capsules.get(name)
+        if cap is None:
+            cap = self._part_capsules[name] = part_capsule(self.cell.p, self.cell.part_ids[name])
+        return cap
 
     def _chain(self, link: int) -> int:
-        """How many arm joints move robot link ``link`` (all 6 for the gripper and a carried part)."""
-        return sum(1 for j in self.cell.arm_joints if j <= link) if link >= 0 else 0
+        """How many arm joints move robot link ``link``."""
+        return sum(1 for j in self.cell.arm_joints if j <= link)
 
     @staticmethod
     def _levers(points: np.ndarray, chains: np.ndarray, origins: np.ndarray,
@@ -71,64 +98,91 @@ class CellProximity:
         """``a_j x (p_i - o_j)`` (m, 6, 3) for points (m, 3), zero for the joints that do not
         move point ``i`` (only the first ``chains[i]`` do)."""
         arms = points[:, None, :] - origins[None, :, :]
-        ax = np.broadcast_to(axes[None, :, :], arms.shape)
+        ax = axes[None, :, :]
         cr = np.stack([ax[..., 1] * arms[..., 2] - ax[..., 2] * arms[..., 1],
                        ax[..., 2] * arms[..., 0] - ax[..., 0] * arms[..., 2],
                        ax[..., 0] * arms[..., 1] - ax[..., 1] * arms[..., 0]], axis=-1)
         mask = np.arange(origins.shape[0])[None, :] < chains[:, None]
         return np.asarray(cr * mask[..., None])
 
+    def _world_capsules(self, names: Sequence[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """World end points and radii of the enclosing capsules of parts ``names``."""
+        p = self.cell.p
+        if not names:
+            return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
+        caps = [self.part_capsule(n) for n in names]
+        poses = [p.getBasePositionAndOrientation(self.cell.part_ids[n]) for n in names]
+        pos = np.array([q[0] for q in poses])
+        rot = _rotations(np.array([q[1] for q in poses]))
+        a = pos + np.einsum("nij,nj->ni", rot, np.array([c[0] for c in caps]))
+        b = pos + np.einsum("nij,nj->ni", rot, np.array([c[1] for c in caps]))
+        return a, b, np.array([c[2] for c in caps])
+
     # ------------------------------------------------------------------ measure
     def __call__(self, t: float, state: Any) -> Proximity:
         cell, p = self.cell, self.cell.p
         dq = np.asarray(state.dq, float)
         planned = np.asarray(getattr(state, "planned_dq", np.zeros(6)), float)
-        origins, axes = self._joint_frames()
+        n_arm = len(cell.arm_joints)
+        states = p.getLinkStates(cell.robot_id, self._links + list(cell.arm_joints) + [cell.tcp_link],
+                                 computeForwardKinematics=True)
+        frames = np.array([s[4] for s in states])
+        rots = _rotations(np.array([s[5] for s in states]))
+        k = len(self._links)
+        origins = frames[k:k + n_arm]
+        axes = np.einsum("nij,nj->ni", rots[k:k + n_arm], np.array(self._axes_local))
+        tcp = frames[-1]
+        la = frames[:k] + np.einsum("nij,nj->ni", rots[:k], self._la)
+        lb = frames[:k] + np.einsum("nij,nj->ni", rots[:k], self._lb)
+        labels = [c.name for c in self.link_capsules]
         carried = list(self.carried())
         held = set(self.held_by_human())
         payload = GRIPPER.palm_mass + 2 * GRIPPER.finger_mass + sum(
             float(cell.part_types[c].mass) for c in carried)
-        robot_sources: list[tuple[int, str | None]] = [(cell.robot_id, None)]
-        robot_sources += [(cell.part_ids[c], c) for c in carried]
-        fixed = [cell.table_id] + [cell.part_ids[n] for n in sorted(cell.part_ids)
-                                   if n not in held and n not in carried]
+        ca, cb, cr = self._world_capsules(carried)
+        ra, rb, rr = np.vstack([la, ca]), np.vstack([lb, cb]), np.concatenate([self._lr, cr])
+        chains = np.concatenate([self._lchain, np.full(len(carried), n_arm)])
+        labels += [f"part:{c}" for c in carried]
+        parts = tuple(self.parts())
+        self.last_parts = parts
+        ha = np.array([q.a for q in parts], dtype=float)
+        hb = np.array([q.b for q in parts], dtype=float)
+        hr = np.array([q.radius for q in parts], dtype=float)
+        d, pr, ph, u = capsule_distances(ra, rb, rr, ha, hb, hr)  # (robot, human)
+        fixed = [n for n in sorted(cell.part_ids) if n not in held and n not in carried]
+        fa, fb, fr = self._world_capsules(fixed)
+        clamp_gap = capsule_distances(fa, fb, fr, ha, hb, hr)[0].min(axis=0) if fixed else np.full(len(parts), np.inf)
+        # every (robot capsule, body part) pair at once: levers (R, H, 6, 3) of the nearest points
+        n_r, n_h = d.shape
+        levers = self._levers(pr.reshape(-1, 3), np.repeat(chains, n_h), origins, axes).reshape(n_r, n_h, n_arm, 3)
+        # Speed bounds at scale 1: each joint at its largest planned speed, signs unknown.
+        bounds = np.sqrt(np.einsum("rhjk,rhjk->rhj", levers, levers)) @ np.abs(planned)
+        rank = np.argsort(np.array(labels), kind="stable")  # ties: the first link name
+        best_of = rank[np.argmin(d[rank], axis=0)]
+        cols = np.arange(n_h)
+        dmin = d[best_of, cols]
+        scaling = np.where(d <= dmin[None, :] + LOOKAHEAD_M, bounds, 0.0).max(axis=0)
+        v_meas = np.einsum("hjk,j->hk", levers[best_of, cols], dq)
+        # u points from the body part towards the robot: the robot's own speed into the body
+        # (a person moving into a robot is not a force the robot exerts).
+        approach = -np.einsum("hk,hk->h", v_meas, u[best_of, cols])
+        low = np.where((ha[:, 2] <= hb[:, 2])[:, None], ha, hb)
+        on_table = np.all(low[:, :2] >= _TABLE_LO - (hr + CLAMP_GAP_M)[:, None], axis=1) \
+            & np.all(low[:, :2] <= _TABLE_HI + (hr + CLAMP_GAP_M)[:, None], axis=1)
+        clamped = (dmin < CLAMP_CHECK_RANGE_M) & (((low[:, 2] - hr <= _TABLE_TOP + CLAMP_GAP_M) & on_table)
+                                                  | (clamp_gap <= CLAMP_GAP_M))
         regions = []
-        for name in sorted(self.bodies.ids):
-            body = self.bodies.ids[name]
-            part = self.bodies.parts[name]
-            candidates = []
-            for src, carried_name in robot_sources:
-                for c in p.getClosestPoints(src, body, QUERY_DISTANCE_M):
-                    link = 6 if carried_name is not None else int(c[3])
-                    label = f"part:{carried_name}" if carried_name is not None else self._link_names[int(c[3])]
-                    candidates.append((float(c[8]), label, np.array(c[5]), np.array(c[6]),
-                                       np.array(c[7]), self._chain(link if carried_name is None else 99)))
-            mid = 0.5 * (np.asarray(part.a) + np.asarray(part.b))
-            if not candidates:
-                regions.append(RegionProximity(name, part.region, QUERY_DISTANCE_M, "", mid, mid,
+        for i in sorted(range(n_h), key=lambda j: parts[j].name):
+            part, best, dist = parts[i], int(best_of[i]), float(dmin[i])
+            if dist >= QUERY_DISTANCE_M:
+                mid = 0.5 * (ha[i] + hb[i])
+                regions.append(RegionProximity(part.name, part.region, QUERY_DISTANCE_M, "", mid, mid,
                                                0.0, 0.0, 0.0, 0.0, False))
                 continue
-            candidates.sort(key=lambda c: (c[0], c[1]))
-            d, label, pa, pb, normal_on_b, _ = candidates[0]
-            near = [c for c in candidates if c[0] <= d + LOOKAHEAD_M]
-            pts = np.array([c[2] for c in near])
-            chains = np.array([c[5] for c in near])
-            levers = self._levers(pts, chains, origins, axes)
-            # Speed bounds at scale 1: each joint at its largest planned speed, signs unknown.
-            bounds = np.linalg.norm(levers, axis=2) @ np.abs(planned)
-            v_nom = float(bounds[0])
-            v_meas = (levers[0] * dq[:, None]).sum(axis=0)
-            scaling = float(bounds.max())
-            # contactNormalOnB points from the human (B) towards the robot (A); the robot's own
-            # speed into the body (a person moving into a robot is not a force the robot exerts).
-            approach = float(v_meas @ -np.asarray(normal_on_b))
-            clamped = False
-            if d < CLAMP_CHECK_RANGE_M:
-                clamped = any(p.getClosestPoints(f, body, CLAMP_GAP_M) for f in fixed)
-            regions.append(RegionProximity(name, part.region, d, label, pa, pb, v_nom, scaling,
-                                           float(np.linalg.norm(v_meas)), approach, clamped))
-        tcp = np.array(p.getLinkState(cell.robot_id, cell.tcp_link, computeForwardKinematics=True)[4])
-        tool_nom = float(np.linalg.norm(self._levers(tcp[None, :], np.array([6]), origins, axes)[0], axis=1)
+            regions.append(RegionProximity(part.name, part.region, dist, labels[best], pr[best, i], ph[best, i],
+                                           float(bounds[best, i]), float(scaling[i]),
+                                           float(np.linalg.norm(v_meas[i])), float(approach[i]), bool(clamped[i])))
+        tool_nom = float(np.linalg.norm(self._levers(tcp[None, :], np.array([n_arm]), origins, axes)[0], axis=1)
                           @ np.abs(planned))
         return Proximity(float(t), tuple(regions), payload, tool_nom, float(state.tool_speed))
 

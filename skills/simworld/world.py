@@ -150,8 +150,10 @@ class SimWorld:
         self._stopper = _StopMonitor()
         self.cell.monitors.append(self._stopper)
         self.monitor: WholeBodyMonitor | CollaborativeMonitor | None = None
-        #: The person as collision capsules in the cell's world (whole-body safety only).
+        #: The person's capsules shown in the cell's window (whole-body safety with ``gui`` only;
+        #: distances are computed from :func:`body_parts` directly).
         self.body: HumanCollisionBodies | None = None
+        self.proximity: CellProximity | None = None
         if self.safety == TOOL_POINT:
             ssm = SpeedSeparationMonitor(self.human, DEFAULT_ZONE, braking=cell_braking())
             self.monitor = CollaborativeMonitor(ssm)
@@ -159,9 +161,10 @@ class SimWorld:
         elif self.safety == WHOLE_BODY:
             from skills.simworld.audit import AuditRecorder
 
-            self.body = HumanCollisionBodies(self.cell.client, self.human, visible=gui)
-            proximity = CellProximity(self.cell, self.body, self._carried_bodies,
-                                      lambda: sorted(self.human.held.values()))
+            if gui:
+                self.body = HumanCollisionBodies(self.cell.client, self.human, visible=True)
+            proximity = self.proximity = CellProximity(self.cell, lambda: body_parts(self.human),
+                                                       self._carried_bodies, lambda: sorted(self.human.held.values()))
             recorder = AuditRecorder(self, safety_samples) if safety_samples is not None else None
             self.monitor = WholeBodyMonitor(proximity, [p.name for p in body_parts(self.human)],
                                             load_limits(), params=CELL_SSM, on_sample=recorder)

@@ -1,7 +1,9 @@
 """The heater recipe end to end under whole-body safety (``cobot run --safety-samples``): it
 reaches its final state with no violation in any trajectory record, and an auditor recomputes
-the distances and allowed speeds from the audit records (URDF, body capsules, limits file,
-constants) with pybullet and plain arithmetic, without the project's code."""
+the distances and allowed speeds from the audit records (URDF, the robot's enclosing capsules,
+body capsules, limits file, constants) with pybullet and plain arithmetic, without the project's
+code, and checks with pybullet that the capsule distance never exceeds the distance to the
+robot's own collision geometry."""
 
 from __future__ import annotations
 
@@ -55,6 +57,72 @@ def _pfl(limits: dict, region: str, m_r: float, clamped: bool) -> float:
     return f / math.sqrt(mu * float(row["k_n_per_mm"]) * 1000.0)
 
 
+def _sub(u: list, v: list) -> list:
+    return [u[i] - v[i] for i in range(3)]
+
+
+def _dot(u: list, v: list) -> float:
+    return sum(u[i] * v[i] for i in range(3))
+
+
+def _capsule_distance(p1: list, q1: list, r1: float, p2: list, q2: list, r2: float) -> float:
+    """Surface distance of two capsules: the segments' closest points (clamped parameters,
+    refined by alternating projections, which converge for segments) less the radii."""
+    d1, d2 = _sub(q1, p1), _sub(q2, p2)
+
+    def at(p: list, d: list, s: float) -> list:
+        return [p[i] + s * d[i] for i in range(3)]
+
+    def project(x: list, p: list, d: list) -> float:
+        n = _dot(d, d)
+        return 0.0 if n < 1e-18 else max(0.0, min(1.0, _dot(_sub(x, p), d) / n))
+
+    best = math.inf
+    for s0 in (0.0, 0.5, 1.0):  # from several starts: the least is the distance
+        s = s0
+        for _ in range(200):
+            t = project(at(p1, d1, s), p2, d2)
+            s = project(at(p2, d2, t), p1, d1)
+        t = project(at(p1, d1, s), p2, d2)
+        best = min(best, math.dist(at(p1, d1, s), at(p2, d2, t)))
+    return best - r1 - r2
+
+
+def _link_pose(robot: int, link: int, cid: int) -> tuple:
+    st = pybullet.getLinkState(robot, link, computeForwardKinematics=True, physicsClientId=cid)
+    return st[4], st[5]
+
+
+def _apply(pose: tuple, cap: dict) -> tuple:
+    pos, orn = pose
+    m = pybullet.getMatrixFromQuaternion(orn)
+
+    def tf(v: list) -> list:
+        return [pos[i] + m[3 * i] * v[0] + m[3 * i + 1] * v[1] + m[3 * i + 2] * v[2] for i in range(3)]
+
+    return tf(cap["a"]), tf(cap["b"]), cap["radius"]
+
+
+def _body_capsule(b: dict, cid: int) -> int:
+    """A pybullet body of the recorded capsule of a body part."""
+    a, e = b["a"], b["b"]
+    length = math.dist(a, e)
+    if length > 1e-9:
+        shape = pybullet.createCollisionShape(pybullet.GEOM_CAPSULE, radius=b["radius"], height=length,
+                                              physicsClientId=cid)
+        d = [(e[i] - a[i]) / length for i in range(3)]
+        axis = [-d[1], d[0], 0.0]
+        s = math.sqrt(sum(x * x for x in axis))
+        angle = math.acos(max(-1.0, min(1.0, d[2])))
+        orn = ([x / s * math.sin(angle / 2) for x in axis] + [math.cos(angle / 2)]) if s > 1e-9 \
+            else ([0, 0, 0, 1] if d[2] > 0 else [1, 0, 0, 0])
+    else:
+        shape = pybullet.createCollisionShape(pybullet.GEOM_SPHERE, radius=b["radius"], physicsClientId=cid)
+        orn = [0, 0, 0, 1]
+    mid = [(a[i] + e[i]) / 2 for i in range(3)]
+    return pybullet.createMultiBody(0, shape, -1, mid, orn, physicsClientId=cid)
+
+
 def test_an_auditor_recomputes_distances_and_allowed_speeds(tmp_path):
     samples = tmp_path / "samples.jsonl"
     cmd = [sys.executable, "-m", "trees.cli", "run", str(ROOT / "recipes" / "heater.yaml"), "--seed", "0",
@@ -84,6 +152,9 @@ def test_an_auditor_recomputes_distances_and_allowed_speeds(tmp_path):
                  for j in range(pybullet.getNumJoints(robot, physicsClientId=cid))]
         arm = [j for j, k in enumerate(kinds) if k == pybullet.JOINT_REVOLUTE]
         fingers = [j for j, k in enumerate(kinds) if k == pybullet.JOINT_PRISMATIC]
+        names = {pybullet.getJointInfo(robot, j, physicsClientId=cid)[12].decode(): j
+                 for j in range(pybullet.getNumJoints(robot, physicsClientId=cid))}
+        capsules = header["robot_capsules"]
         checked = 0
         for rec in records[::100]:
             if rec["fault"] is not None:
@@ -101,28 +172,20 @@ def test_an_auditor_recomputes_distances_and_allowed_speeds(tmp_path):
                 assert near["pfl_speed"] == pytest.approx(v_pfl, abs=2e-5)
                 if near["allowed_speed"] > 0:  # (0 also after a keep-out stop's hysteresis)
                     assert near["allowed_speed"] == pytest.approx(max(v_ssm, v_pfl), abs=2e-5)
-                # the distance to the robot's links from the URDF and the capsule
-                if near["robot_link"].startswith("part:") or near["distance"] >= 1.5:
+                # the distance from the URDF's link frames, the robot's capsules and the part's
+                if near["distance"] >= 1.5:
                     continue
-                a, e = b["a"], b["b"]
-                length = math.dist(a, e)
-                if length > 1e-9:
-                    shape = pybullet.createCollisionShape(pybullet.GEOM_CAPSULE, radius=b["radius"], height=length,
-                                                          physicsClientId=cid)
-                    d = [(e[i] - a[i]) / length for i in range(3)]
-                    axis = [-d[1], d[0], 0.0]
-                    s = math.sqrt(sum(x * x for x in axis))
-                    angle = math.acos(max(-1.0, min(1.0, d[2])))
-                    orn = ([x / s * math.sin(angle / 2) for x in axis] + [math.cos(angle / 2)]) if s > 1e-9 \
-                        else ([0, 0, 0, 1] if d[2] > 0 else [1, 0, 0, 0])
-                else:
-                    shape = pybullet.createCollisionShape(pybullet.GEOM_SPHERE, radius=b["radius"], physicsClientId=cid)
-                    orn = [0, 0, 0, 1]
-                mid = [(a[i] + e[i]) / 2 for i in range(3)]
-                body = pybullet.createMultiBody(0, shape, -1, mid, orn, physicsClientId=cid)
+                robot_caps = [(_apply(_link_pose(robot, names[k["link"]], cid), k)) for k in capsules]
+                robot_caps += [_apply((part["position"], part["orientation"]), part["capsule"])
+                               for part in rec["carried"]]
+                d = min(_capsule_distance(a, e, r, b["a"], b["b"], b["radius"]) for a, e, r in robot_caps)
+                assert d == pytest.approx(near["distance"], abs=1e-4), near
+                # ... which is never more than pybullet's distance to the robot itself (the
+                # capsules enclose the links)
+                body = _body_capsule(b, cid)
                 pts = pybullet.getClosestPoints(robot, body, 2.0, physicsClientId=cid)
                 pybullet.removeBody(body, physicsClientId=cid)
-                assert min(p[8] for p in pts) == pytest.approx(near["distance"], abs=1e-4), near
+                assert d <= min(p[8] for p in pts) + 1e-4, near
                 checked += 1
         assert checked > 20
     finally:
