@@ -11,6 +11,14 @@ person away (no one for the monitor to see), with their ratio.
 
     .venv/bin/python tools/bench_safety.py                 # 200 episodes (hours on 2 cores)
     .venv/bin/python tools/bench_safety.py --episodes 4    # a quick look
+    .venv/bin/python tools/bench_safety.py --distances     # cost of the whole-body distances
+
+``--distances`` runs the heater recipe once (seed 0) and, at every control period, times the
+cell's capsule distances (:class:`skills.simworld.proximity.CellProximity`) against the pybullet
+query they replace, on the same state: the person's capsules as pybullet bodies moved to the
+body's pose, ``getClosestPoints`` from the robot and the carried part to each, and the clamping
+queries against the table and the parts; it prints both costs per period, their ratio, and how
+much nearer the enclosing capsules are than the robot's own geometry (the price of the bound).
 """
 
 from __future__ import annotations
@@ -25,11 +33,24 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from collections.abc import Callable, Sequence  # noqa: E402
+from typing import Any  # noqa: E402
+
 from knowledge.proposals import engine_for  # noqa: E402
 from knowledge.recipe import load_recipe  # noqa: E402
+from skills.cell import Cell  # noqa: E402
+from skills.cell.gripper import GRIPPER  # noqa: E402
 from skills.execution import WorldExecutor  # noqa: E402
+from skills.human.collision import HumanCollisionBodies  # noqa: E402
 from skills.safety.monitor import MODES  # noqa: E402
+from skills.safety.proximity import Proximity, RegionProximity  # noqa: E402
 from skills.simworld import SimWorld  # noqa: E402
+from skills.simworld.proximity import (  # noqa: E402
+    CLAMP_CHECK_RANGE_M,
+    CLAMP_GAP_M,
+    LOOKAHEAD_M,
+    QUERY_DISTANCE_M,
+)
 
 
 def episode(seed: int, present: bool, reach: bool, deviate: bool) -> dict:
@@ -68,10 +89,164 @@ def episode(seed: int, present: bool, reach: bool, deviate: bool) -> dict:
         return {"ok": ok and world.state().is_final(recipe.model), "cycle_s": world.sim_time_s, "safety": safety}
 
 
+class PybulletProximity:
+    """The whole-body distances as the cell measured them before the capsules (kept here as the
+    benchmark's baseline): ``getClosestPoints`` from the robot and the carried part to each of the
+    person's capsules as pybullet bodies, and to the table and the parts for clamping.
+
+    ``carried()`` gives the bodies the robot carries now (the gripped part and the parts
+    joined to it); ``held_by_human()`` those the person holds.
+    """
+
+    def __init__(self, cell: Cell, bodies: HumanCollisionBodies,
+                 carried: Callable[[], Sequence[str]], held_by_human: Callable[[], Sequence[str]]) -> None:
+        self.cell = cell
+        self.bodies = bodies
+        self.carried = carried
+        self.held_by_human = held_by_human
+        p = cell.p
+        self._link_names = {-1: p.getBodyInfo(cell.robot_id)[0].decode()}
+        for j in range(p.getNumJoints(cell.robot_id)):
+            self._link_names[j] = p.getJointInfo(cell.robot_id, j)[12].decode()
+        self._axes_local = [np.array(p.getJointInfo(cell.robot_id, j)[13], dtype=float) for j in cell.arm_joints]
+
+    # ------------------------------------------------------------------ kinematics
+    def _joint_frames(self) -> tuple[np.ndarray, np.ndarray]:
+        """World origins (6, 3) and axes (6, 3) of the arm joints at the measured positions."""
+        p = self.cell.p
+        states = p.getLinkStates(self.cell.robot_id, self.cell.arm_joints, computeForwardKinematics=True)
+        origins = np.array([s[4] for s in states])
+        axes = np.array([np.array(p.getMatrixFromQuaternion(s[5])).reshape(3, 3) @ a
+                         for s, a in zip(states, self._axes_local, strict=True)])
+        return origins, axes
+
+    def _chain(self, link: int) -> int:
+        """How many arm joints move robot link ``link`` (all 6 for the gripper and a carried part)."""
+        return sum(1 for j in self.cell.arm_joints if j <= link) if link >= 0 else 0
+
+    @staticmethod
+    def _levers(points: np.ndarray, chains: np.ndarray, origins: np.ndarray,
+                axes: np.ndarray) -> np.ndarray:
+        """``a_j x (p_i - o_j)`` (m, 6, 3) for points (m, 3), zero for the joints that do not
+        move point ``i`` (only the first ``chains[i]`` do)."""
+        arms = points[:, None, :] - origins[None, :, :]
+        ax = np.broadcast_to(axes[None, :, :], arms.shape)
+        cr = np.stack([ax[..., 1] * arms[..., 2] - ax[..., 2] * arms[..., 1],
+                       ax[..., 2] * arms[..., 0] - ax[..., 0] * arms[..., 2],
+                       ax[..., 0] * arms[..., 1] - ax[..., 1] * arms[..., 0]], axis=-1)
+        mask = np.arange(origins.shape[0])[None, :] < chains[:, None]
+        return np.asarray(cr * mask[..., None])
+
+    # ------------------------------------------------------------------ measure
+    def __call__(self, t: float, state: Any) -> Proximity:
+        cell, p = self.cell, self.cell.p
+        dq = np.asarray(state.dq, float)
+        planned = np.asarray(getattr(state, "planned_dq", np.zeros(6)), float)
+        origins, axes = self._joint_frames()
+        carried = list(self.carried())
+        held = set(self.held_by_human())
+        payload = GRIPPER.palm_mass + 2 * GRIPPER.finger_mass + sum(
+            float(cell.part_types[c].mass) for c in carried)
+        robot_sources: list[tuple[int, str | None]] = [(cell.robot_id, None)]
+        robot_sources += [(cell.part_ids[c], c) for c in carried]
+        fixed = [cell.table_id] + [cell.part_ids[n] for n in sorted(cell.part_ids)
+                                   if n not in held and n not in carried]
+        regions = []
+        for name in sorted(self.bodies.ids):
+            body = self.bodies.ids[name]
+            part = self.bodies.parts[name]
+            candidates = []
+            for src, carried_name in robot_sources:
+                for c in p.getClosestPoints(src, body, QUERY_DISTANCE_M):
+                    link = 6 if carried_name is not None else int(c[3])
+                    label = f"part:{carried_name}" if carried_name is not None else self._link_names[int(c[3])]
+                    candidates.append((float(c[8]), label, np.array(c[5]), np.array(c[6]),
+                                       np.array(c[7]), self._chain(link if carried_name is None else 99)))
+            mid = 0.5 * (np.asarray(part.a) + np.asarray(part.b))
+            if not candidates:
+                regions.append(RegionProximity(name, part.region, QUERY_DISTANCE_M, "", mid, mid,
+                                               0.0, 0.0, 0.0, 0.0, False))
+                continue
+            candidates.sort(key=lambda c: (c[0], c[1]))
+            d, label, pa, pb, normal_on_b, _ = candidates[0]
+            near = [c for c in candidates if c[0] <= d + LOOKAHEAD_M]
+            pts = np.array([c[2] for c in near])
+            chains = np.array([c[5] for c in near])
+            levers = self._levers(pts, chains, origins, axes)
+            # Speed bounds at scale 1: each joint at its largest planned speed, signs unknown.
+            bounds = np.linalg.norm(levers, axis=2) @ np.abs(planned)
+            v_nom = float(bounds[0])
+            v_meas = (levers[0] * dq[:, None]).sum(axis=0)
+            scaling = float(bounds.max())
+            # contactNormalOnB points from the human (B) towards the robot (A); the robot's own
+            # speed into the body (a person moving into a robot is not a force the robot exerts).
+            approach = float(v_meas @ -np.asarray(normal_on_b))
+            clamped = False
+            if d < CLAMP_CHECK_RANGE_M:
+                clamped = any(p.getClosestPoints(f, body, CLAMP_GAP_M) for f in fixed)
+            regions.append(RegionProximity(name, part.region, d, label, pa, pb, v_nom, scaling,
+                                           float(np.linalg.norm(v_meas)), approach, clamped))
+        tcp = np.array(p.getLinkState(cell.robot_id, cell.tcp_link, computeForwardKinematics=True)[4])
+        tool_nom = float(np.linalg.norm(self._levers(tcp[None, :], np.array([6]), origins, axes)[0], axis=1)
+                          @ np.abs(planned))
+        return Proximity(float(t), tuple(regions), payload, tool_nom, float(state.tool_speed))
+
+
+
+def distances() -> int:
+    """The cost of the whole-body distances per control period (see the module doc)."""
+    recipe = load_recipe(ROOT / "recipes" / "heater.yaml")
+    engine = engine_for(recipe.model)
+    clock = time.thread_time  # this thread's CPU time: other processes' load does not count
+    with SimWorld(recipe.model, seed=0, safety="whole-body") as world:
+        prox = world.proximity
+        assert prox is not None and world.monitor is not None
+        bodies = HumanCollisionBodies(world.cell.client, world.human)
+        world.human.observers.remove(bodies.sync)  # synced below, inside the timed query
+        old = PybulletProximity(world.cell, bodies, world._carried_bodies,
+                                lambda: sorted(world.human.held.values()))
+        new_s, old_s, gaps = [], [], []
+
+        def timed(t: float, state: Any) -> Proximity:
+            t0 = clock()
+            r = prox(t, state)
+            t1 = clock()
+            bodies.sync(world.human)
+            ref = old(t, state)
+            t2 = clock()
+            new_s.append(t1 - t0)
+            old_s.append(t2 - t1)
+            real = {g.part: g.distance for g in ref.regions}
+            gaps.extend(real[g.part] - g.distance for g in r.regions if real[g.part] < QUERY_DISTANCE_M)
+            return r
+
+        world.monitor.measure = timed  # type: ignore[union-attr]
+        executor = WorldExecutor(world, timeout_s=200.0)
+        state = world.state()
+        for action in recipe.actions:
+            state = executor.execute(state, engine.action(state, action.id)).state
+        ok = world.state().is_final(recipe.model)
+    new_ms, old_ms = 1e3 * float(np.mean(new_s)), 1e3 * float(np.mean(old_s))
+    g = np.array(gaps)
+    print(f"heater recipe, seed 0, person present: {len(new_s)} control periods measured; final: {ok}")
+    print(f"capsule distances: {new_ms:.3f} ms CPU per period (median {1e3 * float(np.median(new_s)):.3f})")
+    print(f"pybullet getClosestPoints (before): {old_ms:.3f} ms CPU per period "
+          f"(median {1e3 * float(np.median(old_s)):.3f})")
+    print(f"ratio before / now: {old_ms / new_ms:.1f}")
+    print(f"capsule distance below the robot's own geometry: min {g.min() * 1e3:.1f} mm, median "
+          f"{float(np.median(g)) * 1e3:.1f} mm, max {g.max() * 1e3:.1f} mm over {len(g)} body-part samples "
+          f"(>= 0: conservative)")
+    return 0 if ok and g.min() >= -1e-4 else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=200, help="seeded episodes (default 200)")
+    ap.add_argument("--distances", action="store_true",
+                    help="time the whole-body distances per control period against the pybullet query")
     args = ap.parse_args(argv)
+    if args.distances:
+        return distances()
     if args.episodes < 1:
         ap.error("--episodes: expected at least 1")
     t0 = time.perf_counter()

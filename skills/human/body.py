@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -84,9 +85,26 @@ def elbow_position(shoulder: Vec, wrist: Vec, side: Vec) -> Vec:
     return shoulder + along * u + h * bend / nb
 
 
+#: The last few poses computed (the body is a function of the layout and the hands' positions).
+_CACHE: dict[tuple[object, ...], tuple[BodyPart, ...]] = {}
+_CACHE_SIZE = 64
+
+
 def body_parts(human: object) -> tuple[BodyPart, ...]:
     """The capsules of a :class:`skills.human.SimulatedHuman` as it stands now (sorted by name)."""
     lay = human.layout  # type: ignore[attr-defined]
+    hands = human.hands  # type: ignore[attr-defined]
+    key = (lay,) + tuple(tuple(float(x) for x in hands[h].position) for h in HANDS)
+    cached = _CACHE.get(key)
+    if cached is None:
+        if len(_CACHE) >= _CACHE_SIZE:
+            _CACHE.clear()
+        cached = _CACHE[key] = _pose(lay, hands)
+    return cached
+
+
+def _pose(lay: Any, hands: Any) -> tuple[BodyPart, ...]:
+    """The capsules for layout ``lay`` and hands ``hands`` (see :func:`body_parts`)."""
     fwd, right = lay._axes()
     head = lay.head()
     mid_shoulder = 0.5 * (lay.shoulder("right") + lay.shoulder("left"))
@@ -103,7 +121,7 @@ def body_parts(human: object) -> tuple[BodyPart, ...]:
     for hand in HANDS:
         side = right if hand == "right" else -right
         shoulder = lay.shoulder(hand)
-        grasp = human.hands[hand].position  # type: ignore[attr-defined]
+        grasp = np.asarray(hands[hand].position, dtype=float)
         to_grasp = grasp - shoulder
         dist = float(np.linalg.norm(to_grasp))
         u = to_grasp / dist if dist > 1e-9 else fwd

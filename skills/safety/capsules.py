@@ -26,23 +26,22 @@ def segment_closest(p1: Arr, q1: Arr, p2: Arr, q2: Arr) -> tuple[Arr, Arr]:
     """The closest points ``(c1, c2)`` of segments ``p1-q1`` and ``p2-q2`` (arrays (..., 3),
     broadcast together): ``c1`` on the first, ``c2`` on the second."""
     d1, d2, r = q1 - p1, q2 - p2, p1 - p2
-    a = np.einsum("...i,...i->...", d1, d1)
-    e = np.einsum("...i,...i->...", d2, d2)
-    f = np.einsum("...i,...i->...", d2, r)
-    c = np.einsum("...i,...i->...", d1, r)
-    b = np.einsum("...i,...i->...", d1, d2)
-    a_ok, e_ok = a > _EPS, e > _EPS
-    a_safe = np.where(a_ok, a, 1.0)
-    e_safe = np.where(e_ok, e, 1.0)
+    a = (d1 * d1).sum(-1)
+    e = (d2 * d2).sum(-1)
+    f = (d2 * r).sum(-1)
+    c = (d1 * r).sum(-1)
+    b = (d1 * d2).sum(-1)
+    a_safe = np.maximum(a, _EPS)  # a degenerate segment (a point) gives s = 0 below
+    e_safe = np.maximum(e, _EPS)
     denom = a * e - b * b
-    s = np.where(denom > _EPS * np.maximum(a * e, _EPS), np.clip((b * f - c * e) / np.where(denom > 0, denom, 1.0),
-                                                                  0.0, 1.0), 0.0)
-    t = (b * s + f) / e_safe
-    s = np.where(t < 0.0, np.clip(-c / a_safe, 0.0, 1.0), np.where(t > 1.0, np.clip((b - c) / a_safe, 0.0, 1.0), s))
-    t = np.clip(t, 0.0, 1.0)
-    # degenerate segments (points)
-    s = np.where(a_ok, np.where(e_ok, s, np.clip(-c / a_safe, 0.0, 1.0)), 0.0)
-    t = np.where(e_ok, np.where(a_ok, t, np.clip(f / e_safe, 0.0, 1.0)), 0.0)
+    # the lines' closest parameter on the first, clamped (parallel: s = 0)
+    s = np.clip((b * f - c * e) / np.maximum(denom, _EPS), 0.0, 1.0)
+    s = np.where(denom > _EPS * a * e, s, 0.0)
+    # the second's parameter for that s, clamped, and the first's again for it
+    t = np.clip((b * s + f) / e_safe, 0.0, 1.0)
+    s = np.clip((b * t - c) / a_safe, 0.0, 1.0)
+    s = np.where(a > _EPS, s, 0.0)
+    t = np.where(e > _EPS, np.clip((b * s + f) / e_safe, 0.0, 1.0), 0.0)
     return p1 + s[..., None] * d1, p2 + t[..., None] * d2
 
 

@@ -45,14 +45,19 @@ _TABLE_LO = np.array([TABLE_CENTER[0] - TABLE_SIZE[0] / 2.0, TABLE_CENTER[1] - T
 _TABLE_HI = np.array([TABLE_CENTER[0] + TABLE_SIZE[0] / 2.0, TABLE_CENTER[1] + TABLE_SIZE[1] / 2.0])
 
 
-def _rotations(quats: np.ndarray) -> np.ndarray:
-    """Rotation matrices (n, 3, 3) of quaternions (n, 4) (x, y, z, w)."""
-    x, y, z, w = quats.T
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], axis=-1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], axis=-1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], axis=-1),
-    ], axis=1)
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross products of (..., 3) arrays (cheaper than ``np.cross`` for small ones)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def _rotate(quats: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Vectors ``v`` (n, 3) turned by quaternions (n, 4) (x, y, z, w): ``v + w t + q x t``,
+    ``t = 2 q x v``."""
+    q, w = quats[:, :3], quats[:, 3:]
+    t = 2.0 * _cross(q, v)
+    return np.asarray(v + w * t + _cross(q, t))
 
 
 class CellProximity:
@@ -77,7 +82,11 @@ class CellProximity:
         self._lr = np.array([c.radius for c in self.link_capsules])
         self._lchain = np.array([self._chain(c.link) for c in self.link_capsules])
         self._part_capsules: dict[str, tuple[np.ndarray, np.ndarray, float]] = {}
-        self._axes_local = [np.array(p.getJointInfo(cell.robot_id, j)[13], dtype=float) for j in cell.arm_joints]
+        #: World capsules of parts by their last pose (a part at rest is not transformed again).
+        self._posed: dict[str, tuple[Any, np.ndarray, np.ndarray]] = {}
+        #: Robot capsule labels and their order (ties go to the first name), by carried parts.
+        self._labels: dict[tuple[str, ...], tuple[list[str], np.ndarray]] = {}
+        self._axes_local = np.array([p.getJointInfo(cell.robot_id, j)[13] for j in cell.arm_joints], dtype=float)
         #: The body capsules of the last measurement (what the distances were taken to).
         self.last_parts: tuple[BodyPart, ...] = ()
 
@@ -97,11 +106,7 @@ class CellProximity:
                 axes: np.ndarray) -> np.ndarray:
         """``a_j x (p_i - o_j)`` (m, 6, 3) for points (m, 3), zero for the joints that do not
         move point ``i`` (only the first ``chains[i]`` do)."""
-        arms = points[:, None, :] - origins[None, :, :]
-        ax = axes[None, :, :]
-        cr = np.stack([ax[..., 1] * arms[..., 2] - ax[..., 2] * arms[..., 1],
-                       ax[..., 2] * arms[..., 0] - ax[..., 0] * arms[..., 2],
-                       ax[..., 0] * arms[..., 1] - ax[..., 1] * arms[..., 0]], axis=-1)
+        cr = _cross(axes[None, :, :], points[:, None, :] - origins[None, :, :])
         mask = np.arange(origins.shape[0])[None, :] < chains[:, None]
         return np.asarray(cr * mask[..., None])
 
@@ -110,13 +115,16 @@ class CellProximity:
         p = self.cell.p
         if not names:
             return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
-        caps = [self.part_capsule(n) for n in names]
-        poses = [p.getBasePositionAndOrientation(self.cell.part_ids[n]) for n in names]
-        pos = np.array([q[0] for q in poses])
-        rot = _rotations(np.array([q[1] for q in poses]))
-        a = pos + np.einsum("nij,nj->ni", rot, np.array([c[0] for c in caps]))
-        b = pos + np.einsum("nij,nj->ni", rot, np.array([c[1] for c in caps]))
-        return a, b, np.array([c[2] for c in caps])
+        a, b = np.empty((len(names), 3)), np.empty((len(names), 3))
+        for i, n in enumerate(names):
+            pose = p.getBasePositionAndOrientation(self.cell.part_ids[n])
+            known = self._posed.get(n)
+            if known is None or known[0] != pose:
+                ca, cb, _ = self.part_capsule(n)
+                turned = _rotate(np.array([pose[1], pose[1]]), np.array([ca, cb]))
+                known = self._posed[n] = (pose, pose[0] + turned[0], pose[0] + turned[1])
+            a[i], b[i] = known[1], known[2]
+        return a, b, np.array([self.part_capsule(n)[2] for n in names])
 
     # ------------------------------------------------------------------ measure
     def __call__(self, t: float, state: Any) -> Proximity:
@@ -127,37 +135,41 @@ class CellProximity:
         states = p.getLinkStates(cell.robot_id, self._links + list(cell.arm_joints) + [cell.tcp_link],
                                  computeForwardKinematics=True)
         frames = np.array([s[4] for s in states])
-        rots = _rotations(np.array([s[5] for s in states]))
+        quats = np.array([s[5] for s in states])
         k = len(self._links)
         origins = frames[k:k + n_arm]
-        axes = np.einsum("nij,nj->ni", rots[k:k + n_arm], np.array(self._axes_local))
         tcp = frames[-1]
-        la = frames[:k] + np.einsum("nij,nj->ni", rots[:k], self._la)
-        lb = frames[:k] + np.einsum("nij,nj->ni", rots[:k], self._lb)
-        labels = [c.name for c in self.link_capsules]
+        turned = _rotate(np.concatenate([quats[:k], quats[:k], quats[k:k + n_arm]]),
+                         np.concatenate([self._la, self._lb, self._axes_local]))
+        la, lb, axes = frames[:k] + turned[:k], frames[:k] + turned[k:2 * k], turned[2 * k:]
         carried = list(self.carried())
+        cached = self._labels.get(tuple(carried))
+        if cached is None:
+            names = [c.name for c in self.link_capsules] + [f"part:{c}" for c in carried]
+            cached = self._labels[tuple(carried)] = (names, np.argsort(np.array(names), kind="stable"))
+        labels, rank = cached
         held = set(self.held_by_human())
         payload = GRIPPER.palm_mass + 2 * GRIPPER.finger_mass + sum(
             float(cell.part_types[c].mass) for c in carried)
         ca, cb, cr = self._world_capsules(carried)
         ra, rb, rr = np.vstack([la, ca]), np.vstack([lb, cb]), np.concatenate([self._lr, cr])
         chains = np.concatenate([self._lchain, np.full(len(carried), n_arm)])
-        labels += [f"part:{c}" for c in carried]
         parts = tuple(self.parts())
         self.last_parts = parts
         ha = np.array([q.a for q in parts], dtype=float)
         hb = np.array([q.b for q in parts], dtype=float)
         hr = np.array([q.radius for q in parts], dtype=float)
         d, pr, ph, u = capsule_distances(ra, rb, rr, ha, hb, hr)  # (robot, human)
-        fixed = [n for n in sorted(cell.part_ids) if n not in held and n not in carried]
-        fa, fb, fr = self._world_capsules(fixed)
-        clamp_gap = capsule_distances(fa, fb, fr, ha, hb, hr)[0].min(axis=0) if fixed else np.full(len(parts), np.inf)
         # every (robot capsule, body part) pair at once: levers (R, H, 6, 3) of the nearest points
         n_r, n_h = d.shape
-        levers = self._levers(pr.reshape(-1, 3), np.repeat(chains, n_h), origins, axes).reshape(n_r, n_h, n_arm, 3)
+        # (and the tool point last)
+        all_levers = self._levers(np.vstack([pr.reshape(-1, 3), tcp[None, :]]),
+                                  np.append(np.repeat(chains, n_h), n_arm), origins, axes)
+        levers = all_levers[:-1].reshape(n_r, n_h, n_arm, 3)
         # Speed bounds at scale 1: each joint at its largest planned speed, signs unknown.
-        bounds = np.sqrt(np.einsum("rhjk,rhjk->rhj", levers, levers)) @ np.abs(planned)
-        rank = np.argsort(np.array(labels), kind="stable")  # ties: the first link name
+        lever_norms = np.sqrt(np.einsum("mjk,mjk->mj", all_levers, all_levers)) @ np.abs(planned)
+        bounds = lever_norms[:-1].reshape(n_r, n_h)
+        tool_nom = float(lever_norms[-1])
         best_of = rank[np.argmin(d[rank], axis=0)]
         cols = np.arange(n_h)
         dmin = d[best_of, cols]
@@ -166,6 +178,12 @@ class CellProximity:
         # u points from the body part towards the robot: the robot's own speed into the body
         # (a person moving into a robot is not a force the robot exerts).
         approach = -np.einsum("hk,hk->h", v_meas, u[best_of, cols])
+        speed = np.sqrt(np.einsum("hk,hk->h", v_meas, v_meas))
+        fixed = [n for n in sorted(cell.part_ids) if n not in held and n not in carried]
+        clamp_gap = np.full(n_h, np.inf)
+        if fixed and bool((dmin < CLAMP_CHECK_RANGE_M).any()):
+            fa, fb, fr = self._world_capsules(fixed)
+            clamp_gap = capsule_distances(fa, fb, fr, ha, hb, hr)[0].min(axis=0)
         low = np.where((ha[:, 2] <= hb[:, 2])[:, None], ha, hb)
         on_table = np.all(low[:, :2] >= _TABLE_LO - (hr + CLAMP_GAP_M)[:, None], axis=1) \
             & np.all(low[:, :2] <= _TABLE_HI + (hr + CLAMP_GAP_M)[:, None], axis=1)
@@ -181,9 +199,7 @@ class CellProximity:
                 continue
             regions.append(RegionProximity(part.name, part.region, dist, labels[best], pr[best, i], ph[best, i],
                                            float(bounds[best, i]), float(scaling[i]),
-                                           float(np.linalg.norm(v_meas[i])), float(approach[i]), bool(clamped[i])))
-        tool_nom = float(np.linalg.norm(self._levers(tcp[None, :], np.array([n_arm]), origins, axes)[0], axis=1)
-                          @ np.abs(planned))
+                                           float(speed[i]), float(approach[i]), bool(clamped[i])))
         return Proximity(float(t), tuple(regions), payload, tool_nom, float(state.tool_speed))
 
 
