@@ -141,7 +141,8 @@ class PybulletProximity:
     def __call__(self, t: float, state: Any) -> Proximity:
         cell, p = self.cell, self.cell.p
         dq = np.asarray(state.dq, float)
-        planned = np.asarray(getattr(state, "planned_dq", np.zeros(6)), float)
+        # (the largest |dq/dtau| per joint over the look-ahead, as this bound was computed)
+        planned = np.abs(np.asarray(getattr(state, "planned_dq", np.zeros((1, 6))), float).reshape(-1, 6)).max(axis=0)
         origins, axes = self._joint_frames()
         carried = list(self.carried())
         held = set(self.held_by_human())

@@ -51,9 +51,10 @@ SIM_PERIOD_S = SAMPLE_PERIOD_S
 SUBSTEPS = round(SIM_RATE_HZ / CONTROL_RATE_HZ)
 #: A trajectory must start within this distance of the measured joint positions [rad].
 START_TOLERANCE_RAD = 0.01
-#: Table top at z = 0 (the cell frame: origin at the robot base, z up).
-TABLE_SIZE = (1.6, 2.0, 0.05)
-TABLE_CENTER = (0.45, 0.0, -0.025)
+#: Table top at z = 0 (the cell frame: origin at the robot base, z up), from x = -0.35 m behind
+#: the robot to x = 1.65 m, under the person's station of the whole-body layout too.
+TABLE_SIZE = (2.0, 2.0, 0.05)
+TABLE_CENTER = (0.65, 0.0, -0.025)
 #: Gap between parts laid out side by side on a surface [m].
 LAYOUT_GAP_M = 0.06
 #: Joint position gains and velocity gains of pybullet's motor PD.
@@ -258,7 +259,7 @@ class Cell(PickAndPlace):
         v = self.T_world_base[:3, :3] @ self.kin.tool_velocity(q, dq)
         return RobotState(self.sim_time_s, q, dq, T[:3, 3], v, float(np.linalg.norm(v)),
                           planned_peak_tool_speed, speed_scale,
-                          np.zeros(6) if planned_dq is None else planned_dq)
+                          np.zeros((1, 6)) if planned_dq is None else planned_dq)
 
     # ------------------------------------------------------------------ stepping
     def _send(self, q: NDArray[np.float64], dq: NDArray[np.float64]) -> None:
@@ -325,7 +326,7 @@ class Cell(PickAndPlace):
         done = traj.duration_s <= 0.0
         while not done:
             # (the look-ahead joint speeds are read only by whole-body monitors, the fast-braking ones)
-            state = self.robot_state(planned_peak, scale, scaler.velocity_bound() if fast else None)
+            state = self.robot_state(planned_peak, scale, scaler.planned_velocities() if fast else None)
             scale = 1.0
             for mon in self.monitors:
                 s = float(mon(self.sim_time_s, state))

@@ -52,8 +52,9 @@ class RobotState:
         planned_peak_tool_speed: peak TCP speed of the running trajectory as planned [m/s]
             (0 when idle): a monitor that wants speed v returns scale v / this.
         speed_scale: the scale applied in the previous period.
-        planned_dq: the largest |dq/dtau| per joint over the next part of the running
-            trajectory at scale 1 [rad/s] (zeros when idle): robot point speeds scale with it.
+        planned_dq: the running trajectory's planned joint velocities dq/dtau at scale 1
+            [rad/s], (k, 6) at k instants over the next part of it, now first (zeros when
+            idle): robot point speeds scale with them.
     """
 
     sim_time_s: float
@@ -64,7 +65,7 @@ class RobotState:
     tool_speed: float
     planned_peak_tool_speed: float = 0.0
     speed_scale: float = 1.0
-    planned_dq: NDArray[np.float64] = field(default_factory=lambda: np.zeros(6))
+    planned_dq: NDArray[np.float64] = field(default_factory=lambda: np.zeros((1, 6)))
 
 
 @runtime_checkable

@@ -27,7 +27,7 @@ SCALE_JERK_LIMIT = 40.0
 #: The same for an executor under whole-body safety (``fast_braking`` monitors): a full
 #: deceleration of the scale builds up in 4 / 200 = 20 ms (braking latency one period + 40 ms).
 BRAKING_SCALE_JERK_LIMIT = 200.0
-#: How far ahead [s of trajectory time] :meth:`TimeScaler.velocity_bound` looks.
+#: How far ahead [s of trajectory time] :meth:`TimeScaler.planned_velocities` looks.
 LOOKAHEAD_S = 0.3
 
 
@@ -100,13 +100,15 @@ class TimeScaler:
             return min(self.tau + self.period_s, self.traj.duration_s)
         return min(self.tau + 0.5 * (self.sigma + sigma_new) * self.period_s, self.traj.duration_s)
 
-    def velocity_bound(self, horizon_s: float = LOOKAHEAD_S) -> NDArray[np.float64]:
-        """The largest |dq/dtau| [rad/s] per joint (the speeds at scale 1) over the next
-        ``horizon_s`` of trajectory time: what a monitor bounds robot point speeds with."""
+    def planned_velocities(self, horizon_s: float = LOOKAHEAD_S) -> NDArray[np.float64]:
+        """The planned joint velocities dq/dtau [rad/s] (the velocities at scale 1, with their
+        signs) at 9 instants over the next ``horizon_s`` of trajectory time, now first: (9, 6)
+        (one row at the end of the trajectory).  A robot point's speed at scale 1 at each is
+        ``|sum_j dq_j a_j x (p - o_j)|``: what a monitor bounds the point's speed with."""
         end = min(self.tau + horizon_s, self.traj.duration_s)
         taus = np.linspace(self.tau, end, 9) if end > self.tau else np.array([self.tau])
         _, dq, _ = self.traj.evaluate(taus)
-        return np.asarray(np.abs(dq).max(axis=0))
+        return np.asarray(dq, dtype=float)
 
     def step(self, scale: float) -> ScaledSample:
         """Advance one control period towards ``scale`` in [0, 1] and return the command."""

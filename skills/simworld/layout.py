@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 from knowledge.model import Model
 from skills.human import HumanLayout
+from skills.perception import SurfaceRegion
 
 #: The person's place as the models were drawn.
 HUMAN_LAYOUT = HumanLayout(rest_forward=0.10)
@@ -23,12 +24,14 @@ HUMAN_LAYOUT = HumanLayout(rest_forward=0.10)
 
 @dataclass(frozen=True)
 class CellLayout:
-    """A person's place, location positions [m] that replace the model's, and the order of the
-    parts laid out on each surface (robot's parts first: nearer the robot)."""
+    """A person's place, location positions [m] that replace the model's, the order of the
+    parts laid out on each surface (robot's parts first: nearer the robot), and the surfaces as
+    rectangles for perception (a long storage row reaches from the robot's end to the person's)."""
 
     human: HumanLayout
     positions: dict[str, tuple[float, float, float]]
     order: dict[str, tuple[str, ...]]
+    surfaces: dict[str, SurfaceRegion]
 
 
 WHOLE_BODY_LAYOUTS = {
@@ -36,21 +39,24 @@ WHOLE_BODY_LAYOUTS = {
         human=HumanLayout(position=(1.55, -0.15, 0.0), rest_forward=0.10),
         positions={"table": (0.80, -0.40, 0.0), "fixture": (0.97, -0.05, 0.0), "handover": (0.85, 0.30, 0.30)},
         order={"table": ("heater", "ring", "base", "tray")},
+        surfaces={"table": SurfaceRegion((1.00, -0.42), (0.56, 0.16), 0.0),
+                  "fixture": SurfaceRegion((0.97, -0.05), (0.20, 0.16), 0.0)},
     ),
 }
 
 
-def whole_body_layout(model: Model) -> tuple[Model, HumanLayout]:
-    """The model with this cell's positions for the whole-body monitor, and the person's place
-    (the model and :data:`HUMAN_LAYOUT` unchanged for a model without a layout here)."""
+def whole_body_layout(model: Model) -> tuple[Model, HumanLayout, dict[str, SurfaceRegion]]:
+    """The model with this cell's positions for the whole-body monitor, the person's place and
+    the surface rectangles (the model, :data:`HUMAN_LAYOUT` and none for a model without a
+    layout here)."""
     layout = WHOLE_BODY_LAYOUTS.get(model.name)
     if layout is None:
-        return model, HUMAN_LAYOUT
+        return model, HUMAN_LAYOUT, {}
     locations = {n: dataclasses.replace(loc, position=layout.positions.get(n, loc.position))
                  for n, loc in model.locations.items()}
     rank = {(o, s): i for s, objs in layout.order.items() for i, o in enumerate(objs)}
     initial = tuple(sorted(model.initial_objects, key=lambda os: (os[1], rank.get(os, len(rank)), os[0])))
-    return dataclasses.replace(model, locations=locations, initial_objects=initial), layout.human
+    return dataclasses.replace(model, locations=locations, initial_objects=initial), layout.human, layout.surfaces
 
 
 __all__ = ["HUMAN_LAYOUT", "WHOLE_BODY_LAYOUTS", "CellLayout", "whole_body_layout"]

@@ -7,9 +7,9 @@ measured joint positions; the person is the capsules of :func:`skills.human.body
 For every body part: the nearest robot capsule and the nearest points
 (:func:`skills.safety.capsules.capsule_distances`, conservative: never farther than the robot
 itself); the speed of that robot point, measured (from the measured joint velocities, by the
-serial chain ``sum_j dq_j a_j x (p - o_j)``) and a bound of it at time scale 1
-(``sum_j |dq_j| |a_j x (p - o_j)|`` with the running trajectory's largest ``|dq/dtau|`` over the
-next 0.3 s of it); whether the part is within :data:`CLAMP_GAP_M` of the table top or of a part
+serial chain ``sum_j dq_j a_j x (p - o_j)``) and at time scale 1: the largest of
+``|sum_j dq_j a_j x (p - o_j)|`` with the running trajectory's planned ``dq/dtau`` at 9 instants
+over the next 0.3 s of it (the planned velocity itself, signs included); whether the part is within :data:`CLAMP_GAP_M` of the table top or of a part
 the person does not hold (where it could be pinched; the parts by their enclosing capsules, so
 it errs towards clamped); and the robot point's speed into the body along the normal.
 
@@ -38,6 +38,10 @@ QUERY_DISTANCE_M = 1.5
 CLAMP_GAP_M = 0.03
 #: Robot geometry within this much [m] beyond the nearest point also sets the scale.
 LOOKAHEAD_M = 0.10
+#: The measured speed of a robot point runs up to this fraction above its commanded speed while
+#: the time scale changes (the position controller's lag; ``tools/bench_safety.py`` reports the
+#: worst speed ratio); the speeds at scale 1 are taken this much higher.
+TRACKING_MARGIN = 0.08
 #: Clamping is checked for parts within this distance [m] of the robot (beyond it SSM rules).
 CLAMP_CHECK_RANGE_M = 0.5
 _TABLE_TOP = TABLE_CENTER[2] + TABLE_SIZE[2] / 2.0
@@ -130,7 +134,7 @@ class CellProximity:
     def __call__(self, t: float, state: Any) -> Proximity:
         cell, p = self.cell, self.cell.p
         dq = np.asarray(state.dq, float)
-        planned = np.asarray(getattr(state, "planned_dq", np.zeros(6)), float)
+        planned = np.asarray(getattr(state, "planned_dq", np.zeros((1, 6))), float).reshape(-1, 6)
         n_arm = len(cell.arm_joints)
         states = p.getLinkStates(cell.robot_id, self._links + list(cell.arm_joints) + [cell.tcp_link],
                                  computeForwardKinematics=True)
@@ -166,10 +170,12 @@ class CellProximity:
         all_levers = self._levers(np.vstack([pr.reshape(-1, 3), tcp[None, :]]),
                                   np.append(np.repeat(chains, n_h), n_arm), origins, axes)
         levers = all_levers[:-1].reshape(n_r, n_h, n_arm, 3)
-        # Speed bounds at scale 1: each joint at its largest planned speed, signs unknown.
-        lever_norms = np.sqrt(np.einsum("mjk,mjk->mj", all_levers, all_levers)) @ np.abs(planned)
-        bounds = lever_norms[:-1].reshape(n_r, n_h)
-        tool_nom = float(lever_norms[-1])
+        # Speeds at scale 1: each point's planned velocity (with the joints' signs) at each
+        # instant of the look-ahead, the largest of them.
+        v_planned = np.einsum("mjk,tj->mtk", all_levers, planned)
+        point_speeds = (1.0 + TRACKING_MARGIN) * np.sqrt(np.einsum("mtk,mtk->mt", v_planned, v_planned)).max(axis=1)
+        bounds = point_speeds[:-1].reshape(n_r, n_h)
+        tool_nom = float(point_speeds[-1])
         best_of = rank[np.argmin(d[rank], axis=0)]
         cols = np.arange(n_h)
         dmin = d[best_of, cols]

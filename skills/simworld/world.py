@@ -67,7 +67,8 @@ ROBOT_REACH_M = 1.05
 #: How long a human step may take before it counts as failed [s].
 HUMAN_STEP_TIMEOUT_S = 60.0
 #: The two kinds of safety of the cell: the tool-point monitor with its speed fallback (the
-#: default) and the whole-body monitor (SSM and PFL per body region; ``docs/safety.md``).
+#: default, ``safety=True``) and the whole-body monitor (SSM and PFL per body region,
+#: ``safety="whole-body"``; ``docs/safety.md``).
 TOOL_POINT, WHOLE_BODY = "tool-point", "whole-body"
 #: The constants of whole-body SSM in this cell: ISO 13855's approach speeds and intrusion distance,
 #: REFERENCE.md's uncertainties, and the reaction time of this executor: the body model is
@@ -124,10 +125,11 @@ class SimWorld:
             raise ValueError(f"unknown deviation(s) {', '.join(unknown)}; known: {', '.join(DEVIATIONS)}")
         if safety not in (True, False, TOOL_POINT, WHOLE_BODY):
             raise ValueError(f"safety: expected True, False, {TOOL_POINT!r} or {WHOLE_BODY!r}, got {safety!r}")
-        if safety_samples is not None and safety is not WHOLE_BODY and safety != WHOLE_BODY:
-            raise ValueError("safety_samples: audit records come from the whole-body monitor (safety='whole-body')")
         self.safety = WHOLE_BODY if safety == WHOLE_BODY else (TOOL_POINT if safety else "off")
-        cell_model, human_layout = whole_body_layout(model) if self.safety == WHOLE_BODY else (model, HUMAN_LAYOUT)
+        if safety_samples is not None and self.safety != WHOLE_BODY:
+            raise ValueError("safety_samples: audit records come from the whole-body monitor (safety='whole-body')")
+        cell_model, human_layout, surfaces = whole_body_layout(model) if self.safety == WHOLE_BODY \
+            else (model, HUMAN_LAYOUT, {})
         #: The model with this cell's positions (the same states and actions).
         self.model = cell_model
         seeds = np.random.SeedSequence(seed).spawn(4)
@@ -169,7 +171,7 @@ class SimWorld:
             self.monitor = WholeBodyMonitor(proximity, [p.name for p in body_parts(self.human)],
                                             load_limits(), params=CELL_SSM, on_sample=recorder)
             self.cell.monitors.append(self.monitor)
-        self.perception = Perception(self.model)
+        self.perception = Perception(self.model, surfaces=surfaces or None)
         #: Real-human mode (see :meth:`_poll_humans`); None: the simulated human acts at once.
         self.confirm = confirm
         self._robot: _RobotJob | None = None
