@@ -1,10 +1,12 @@
 """A kinematic simulated human with two hands, steppable in simulated time.
 
-The human stands at a fixed place (:class:`HumanLayout`) and works with its two hands.  Its plan
-is a queue of commands (:mod:`skills.human.commands`); :meth:`SimulatedHuman.step` advances it
-by one period of simulated time and never blocks.  Each command runs as a short script of
-phases (move a hand along a minimum-jerk path, dwell, wait for a condition); durations are drawn
-from a seeded ``numpy.random.Generator`` (:class:`HumanTiming`).
+The human stands at a fixed place (:class:`HumanLayout`, :mod:`skills.human.layout`) and works
+with its two hands.  Its plan is a queue of commands (:mod:`skills.human.commands`);
+:meth:`SimulatedHuman.step` advances it by one period of simulated time and never blocks.  Each
+command runs as a short script (:mod:`skills.human.scripts`) of phases (move a hand along a
+minimum-jerk path, dwell, wait for a condition: :mod:`skills.human.phases`); durations are drawn
+from a seeded ``numpy.random.Generator`` (:class:`HumanTiming`).  The recorded motion is a
+:class:`HumanMotion` (:mod:`skills.human.motion`).
 
 What the rest of the system sees:
 
@@ -19,8 +21,7 @@ What the rest of the system sees:
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Generator, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -28,7 +29,6 @@ from skills.human.commands import (
     HANDS,
     Command,
     CommandResult,
-    Drop,
     Hold,
     HumanEvent,
     Insert,
@@ -36,11 +36,9 @@ from skills.human.commands import (
     Place,
     ReachInto,
     Receive,
-    Retreat,
     Wait,
 )
 from skills.human.frames import (
-    IDENTITY_QUAT,
     Vec,
     compose,
     quat_conj,
@@ -48,9 +46,22 @@ from skills.human.frames import (
     quat_mul,
     relative,
     rotate,
-    slerp,
     vec3,
 )
+from skills.human.layout import HumanLayout, HumanTiming
+from skills.human.motion import _SENSOR_PREFIX, FINGERS, HumanMotion
+from skills.human.phases import (
+    OPEN_APERTURE,
+    _Active,
+    _Dwell,
+    _Failed,
+    _HandState,
+    _Move,
+    _move_pose,
+    _peak_speed_unit,
+    _Phase,
+)
+from skills.human.scripts import APPROACH_HEIGHT, RECEIVE_CAPTURE_RADIUS, script_for
 from skills.human.world import PartWorld
 
 #: The fastest the simulated hand ever moves [m/s]: the approach speed that ISO 13855 assumes
@@ -58,198 +69,17 @@ from skills.human.world import PartWorld
 #: hand at or below it keeps the speed and separation monitor's assumption true in simulation.
 MAX_HAND_SPEED = 1.6
 
-#: How close [m] a presented part must be to the waiting hand for the human to take it.
-RECEIVE_CAPTURE_RADIUS = 0.06
-
-#: Height [m] above the target from which placing and inserting descend slowly.
-APPROACH_HEIGHT = 0.05
-
-#: Finger aperture [m] of an open hand (thumb to index).
-OPEN_APERTURE = 0.10
-
-
-@dataclass(frozen=True)
-class HumanTiming:
-    """Seeded duration model of the human's motions.
-
-    Reach time follows Fitts' law in Shannon form, ``T = a + b log2(D / W + 1)`` with ``D`` the
-    distance [m] and ``W`` the target tolerance [m], multiplied by log-normal variability; the
-    constants give 0.6-0.9 s for a 0.3-0.6 m reach, the range of MTM-1 reach times for such
-    distances.  Grasp, release and fine-alignment dwell times are log-normal around the given
-    medians [s].  Every duration is stretched if needed so that the hand never exceeds
-    :data:`MAX_HAND_SPEED`.
-    """
-
-    fitts_a: float = 0.25
-    fitts_b: float = 0.10
-    target_width: float = 0.02
-    fine_width: float = 0.004
-    spread: float = 0.15
-    grasp_median: float = 0.35
-    release_median: float = 0.25
-    align_median: float = 0.8
-    dwell_spread: float = 0.2
-
-    def reach(self, rng: np.random.Generator, distance: float, width: float | None = None) -> float:
-        """Duration [s] of a reach over ``distance`` [m] to a target of tolerance ``width``."""
-        w = self.target_width if width is None else width
-        base = self.fitts_a + self.fitts_b * math.log2(distance / w + 1.0)
-        return float(base * rng.lognormal(0.0, self.spread))
-
-    def dwell(self, rng: np.random.Generator, median: float) -> float:
-        """A log-normal dwell time [s] around ``median`` [s]."""
-        return float(median * rng.lognormal(0.0, self.dwell_spread))
-
-
-@dataclass(frozen=True)
-class HumanLayout:
-    """Where the human stands and how far it reaches.
-
-    ``position`` is the point [m] on the work-surface plane in front of the chest; the human
-    faces along ``facing`` (a unit vector in the xy-plane).  Shoulders sit ``shoulder_height``
-    [m] above it and ``shoulder_half_width`` [m] to each side; a hand reaches at most ``reach``
-    [m] from its shoulder (an arm of about 0.7 m and a lean of the torso); at rest each hand is ``rest_forward`` [m] in front of the body and
-    ``rest_height`` [m] above the surface.
-    """
-
-    position: tuple[float, float, float] = (1.10, -0.15, 0.0)
-    facing: tuple[float, float] = (-1.0, 0.0)
-    shoulder_height: float = 0.45
-    shoulder_half_width: float = 0.19
-    reach: float = 0.90
-    rest_forward: float = 0.22
-    rest_height: float = 0.12
-    head_height: float = 0.70
-
-    def _axes(self) -> tuple[Vec, Vec]:
-        fwd = np.array([self.facing[0], self.facing[1], 0.0])
-        fwd = fwd / np.linalg.norm(fwd)
-        right = np.array([fwd[1], -fwd[0], 0.0])  # facing x right-hand side, z up
-        return fwd, right
-
-    def shoulder(self, hand: str) -> Vec:
-        """Shoulder position [m] of ``hand``."""
-        fwd, right = self._axes()
-        side = 1.0 if hand == "right" else -1.0
-        return (
-            vec3(self.position)
-            + side * self.shoulder_half_width * right
-            + np.array([0.0, 0.0, self.shoulder_height])
-        )
-
-    def rest(self, hand: str) -> Vec:
-        """Rest position [m] of ``hand``."""
-        fwd, right = self._axes()
-        side = 1.0 if hand == "right" else -1.0
-        return (
-            vec3(self.position)
-            + self.rest_forward * fwd
-            + side * 0.15 * right
-            + np.array([0.0, 0.0, self.rest_height])
-        )
-
-    def head(self) -> Vec:
-        """Head centre [m]."""
-        return vec3(self.position) + np.array([0.0, 0.0, self.head_height]) - 0.05 * self._axes()[0]
-
-    def chest(self) -> Vec:
-        """Chest centre [m]."""
-        return vec3(self.position) + np.array([0.0, 0.0, self.shoulder_height - 0.12])
-
-
-class _Failed(Exception):
-    """Raised inside a command script to end the command as failed."""
-
-
-@dataclass
-class _Move:
-    """Move ``hand`` to ``goal`` (position, orientation) in ``duration`` [s], arcing up by
-    ``lift`` [m] half-way."""
-
-    hand: str
-    goal: tuple[Vec, Vec]
-    duration: float
-    lift: float = 0.0
-    start: tuple[Vec, Vec] | None = None
-    t0: float = 0.0
-
-
-@dataclass
-class _Dwell:
-    duration: float
-    t0: float = 0.0
-
-
-@dataclass
-class _WaitUntil:
-    condition: Callable[[], bool]
-    timeout: float
-    t0: float = 0.0
-    timed_out: bool = False
-
-
-_Phase = _Move | _Dwell | _WaitUntil
-_Script = Generator[_Phase, None, None]
-
-
-@dataclass
-class _Active:
-    command: Command
-    script: _Script
-    phase: _Phase | None
-    t_start: float
-    resumable: bool = True
-
-
-@dataclass
-class _HandState:
-    position: Vec
-    orientation: Vec
-    aperture: float = OPEN_APERTURE
-    held: str | None = None
-    grasp: tuple[Vec, Vec] | None = None  # part frame in the hand frame
-    other_holds: bool = False  # another agent still holds the part (hand must not move it)
-
-
-@dataclass
-class HumanMotion:
-    """Recorded motion of the human.
-
-    ``times`` (N,) [s]; ``hand_positions[hand]`` (N, 3) [m]; ``held[hand]`` (N,) the part held
-    or ``""``; ``sensors[name]`` (N, 7) rows ``x y z qw qx qy qz`` (the 3rdHand ``poses.dat``
-    layout) for the finger sensors ``/human/{rh,lh}/{thumb,index,middle}``.
-    """
-
-    times: np.ndarray
-    hand_positions: dict[str, np.ndarray]
-    held: dict[str, np.ndarray]
-    sensors: dict[str, np.ndarray] = field(default_factory=dict)
-
-
-_SENSOR_PREFIX = {"right": "/human/rh/", "left": "/human/lh/"}
-FINGERS: tuple[str, ...] = ("thumb", "index", "middle")
-
-
-def _min_jerk(s: float) -> float:
-    return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
-
-
-def _move_pose(move: _Move, tau: float) -> tuple[Vec, Vec]:
-    assert move.start is not None
-    p0, q0 = move.start
-    p1, q1 = move.goal
-    s = _min_jerk(min(max(tau, 0.0), 1.0))
-    pos = p0 + (p1 - p0) * s + np.array([0.0, 0.0, move.lift * math.sin(math.pi * s)])
-    return pos, slerp(q0, q1, s)
-
-
-def _peak_speed_unit(p0: Vec, p1: Vec, lift: float) -> float:
-    """Peak speed [m/s] of a 1-second move (speed scales with 1/duration)."""
-    taus = np.linspace(0.0, 1.0, 201)
-    pts = np.array([p0 + (p1 - p0) * _min_jerk(t) for t in taus])
-    pts[:, 2] += lift * np.sin(np.pi * np.array([_min_jerk(t) for t in taus]))
-    speeds = np.linalg.norm(np.diff(pts, axis=0), axis=1) / (taus[1] - taus[0])
-    return float(speeds.max())
+__all__ = [
+    "APPROACH_HEIGHT",
+    "FINGERS",
+    "MAX_HAND_SPEED",
+    "OPEN_APERTURE",
+    "RECEIVE_CAPTURE_RADIUS",
+    "HumanLayout",
+    "HumanMotion",
+    "HumanTiming",
+    "SimulatedHuman",
+]
 
 
 class SimulatedHuman:
@@ -341,7 +171,7 @@ class SimulatedHuman:
             if self.hands[hand].held is None:
                 new = Pick(part, hand)
                 active.command = new
-                active.script = self._script(new)
+                active.script = script_for(self, new)
                 active.phase = None
                 return
         for i, c in enumerate(self._queue):
@@ -391,7 +221,7 @@ class SimulatedHuman:
             hand = free[0] if free else "right"
         t = vec3(target, "target")
         cmd = ReachInto((float(t[0]), float(t[1]), float(t[2])), dwell, hand)
-        self._stack.append(_Active(cmd, self._script(cmd), None, self.time))
+        self._stack.append(_Active(cmd, script_for(self, cmd), None, self.time))
 
     # ----------------------------------------------------------------- observation
     @property
@@ -446,7 +276,7 @@ class SimulatedHuman:
                 if not self._queue:
                     break
                 cmd = self._queue.pop(0)
-                self._stack.append(_Active(cmd, self._script(cmd), None, end))
+                self._stack.append(_Active(cmd, script_for(self, cmd), None, end))
             active = self._stack[-1]
             if active.phase is None and not self._advance(active, end):
                 continue
@@ -586,146 +416,3 @@ class SimulatedHuman:
         if part is None:
             raise _Failed(f"{hand} hand holds nothing")
         return part
-
-    def _script(self, cmd: Command) -> _Script:
-        if isinstance(cmd, Pick):
-            return self._pick(cmd)
-        if isinstance(cmd, Place):
-            return self._place(cmd)
-        if isinstance(cmd, Insert):
-            return self._insert(cmd)
-        if isinstance(cmd, Receive):
-            return self._receive(cmd)
-        if isinstance(cmd, Hold):
-            return self._hold(cmd)
-        if isinstance(cmd, Wait):
-            return self._wait(cmd)
-        if isinstance(cmd, Retreat):
-            return self._retreat(cmd)
-        if isinstance(cmd, Drop):
-            return self._drop(cmd)
-        return self._reach_into(cmd)
-
-    def _pick(self, cmd: Pick) -> _Script:
-        hand = cmd.hand
-        if self.hands[hand].held:
-            raise _Failed(f"{hand} hand already holds {self.hands[hand].held}")
-        if cmd.part not in self.world.part_names():
-            raise _Failed(f"no part {cmd.part!r}")
-        part = self.world.root(cmd.part)
-        if self.world.holder(part):
-            raise _Failed(f"{part} is held by {self.world.holder(part)}")
-        yield self._move(hand, self._grasp_point(part) + np.array([0, 0, 0.02]), lift=0.06)
-        yield self._move(hand, self._grasp_point(part), width=self.timing.fine_width, min_time=0.15)
-        yield self._dwell(self.timing.grasp_median)
-        if self.world.holder(part):
-            raise _Failed(f"{part} was taken by {self.world.holder(part)}")
-        self._grasp(hand, part)
-        self.events.append(HumanEvent(self.time, "picked", part, hand))
-        yield self._move(hand, self.hands[hand].position + np.array([0, 0, 0.08]), min_time=0.25)
-
-    def _place(self, cmd: Place) -> _Script:
-        hand = cmd.hand
-        part = self._holding(hand)
-        _, q_part = self.world.pose(part)
-        target = vec3(cmd.position, "Place.position") + np.array([0.0, 0.0, 0.001])
-        above = target + np.array([0.0, 0.0, APPROACH_HEIGHT])
-        goal = self._hand_goal_for_part(hand, above, q_part)
-        yield self._move(hand, goal[0], goal[1], lift=0.06)
-        goal = self._hand_goal_for_part(hand, target, q_part)
-        yield self._move(hand, goal[0], goal[1], width=self.timing.fine_width, min_time=0.25)
-        yield self._dwell(self.timing.release_median)
-        self._let_go(hand)
-        self.world.release(part)
-        self.events.append(HumanEvent(self.time, "placed", part, hand, cmd.location))
-        yield self._move(hand, self.hands[hand].position + np.array([0, 0, 0.08]), min_time=0.25)
-
-    def _insert(self, cmd: Insert) -> _Script:
-        hand = cmd.hand
-        part = self._holding(hand)
-        if cmd.onto not in self.world.part_names():
-            raise _Failed(f"no part {cmd.onto!r} to insert onto")
-        root = self.world.root(cmd.onto)
-        r_pos, r_q = self.world.pose(root)
-        target, target_q = compose(r_pos, r_q, vec3(cmd.offset, "Insert.offset"), IDENTITY_QUAT)
-        above = self._hand_goal_for_part(hand, target + np.array([0, 0, APPROACH_HEIGHT]), target_q)
-        yield self._move(hand, above[0], above[1], lift=0.06)
-        yield self._dwell(self.timing.align_median)
-        # Re-read the root: it may have been moved while the human approached.
-        r_pos, r_q = self.world.pose(root)
-        target, target_q = compose(r_pos, r_q, vec3(cmd.offset, "Insert.offset"), IDENTITY_QUAT)
-        goal = self._hand_goal_for_part(hand, target, target_q)
-        yield self._move(hand, goal[0], goal[1], width=self.timing.fine_width, min_time=0.3)
-        yield self._dwell(self.timing.release_median)
-        if cmd.hold_on:
-            # Joined onto a part another agent holds: keep the grip, stop carrying it.
-            self.world.set_pose(part, target, target_q)
-            self.world.attach(part, root)
-            self.hands[hand].other_holds = True
-            self.events.append(HumanEvent(self.time, "inserted", part, hand, root))
-            return
-        self._let_go(hand)
-        self.world.set_pose(part, target, target_q)
-        self.world.attach(part, root)
-        self.world.release(part)
-        self.events.append(HumanEvent(self.time, "inserted", part, hand, root))
-        yield self._move(hand, self.hands[hand].position + np.array([0, 0, 0.08]), min_time=0.25)
-
-    def _receive(self, cmd: Receive) -> _Script:
-        hand = cmd.hand
-        if self.hands[hand].held:
-            raise _Failed(f"{hand} hand already holds {self.hands[hand].held}")
-        at = vec3(cmd.position, "Receive.position")
-        yield self._move(hand, at, lift=0.03)
-        found: list[str] = []
-
-        def presented() -> bool:
-            hp = self.hands[hand].position
-            for p in self.world.part_names():
-                if p in self.held.values():
-                    continue
-                if np.linalg.norm(self._grasp_point(p) - hp) <= RECEIVE_CAPTURE_RADIUS:
-                    if not cmd.part or p == cmd.part:
-                        found[:] = [p]
-                        return True
-            return False
-
-        wait = _WaitUntil(presented, cmd.timeout)
-        yield wait
-        if wait.timed_out:
-            raise _Failed(f"nothing presented at the hand within {cmd.timeout:.1f} s")
-        part = self.world.root(found[0])
-        # Close the hand on the part where it is.
-        self.hands[hand].position = self._grasp_point(part)
-        yield self._dwell(self.timing.grasp_median)
-        self._grasp(hand, part)
-        self.hands[hand].other_holds = True
-        let_go = _WaitUntil(lambda: self.world.holder(part) is None, cmd.timeout)
-        yield let_go
-        self.hands[hand].other_holds = False
-        if let_go.timed_out:
-            self._let_go(hand)
-            raise _Failed(f"the other agent did not let go of {part} within {cmd.timeout:.1f} s")
-        self.events.append(HumanEvent(self.time, "received", part, hand))
-        yield self._move(hand, self.layout.rest(hand) + np.array([0, 0, 0.1]), lift=0.03)
-
-    def _hold(self, cmd: Hold) -> _Script:
-        yield _Dwell(float(cmd.duration))
-
-    def _wait(self, cmd: Wait) -> _Script:
-        yield _Dwell(float(cmd.duration))
-
-    def _retreat(self, cmd: Retreat) -> _Script:
-        yield self._move(cmd.hand, self.layout.rest(cmd.hand), self._neutral, lift=0.03)
-
-    def _drop(self, cmd: Drop) -> _Script:
-        if self._drop_part(cmd.hand) is None:
-            raise _Failed(f"{cmd.hand} hand holds nothing to drop")
-        yield from ()
-
-    def _reach_into(self, cmd: ReachInto) -> _Script:
-        target = vec3(cmd.target, "ReachInto.target")
-        yield self._move(cmd.hand, target, lift=0.05)
-        self.events.append(HumanEvent(self.time, "reached_into", self.hands[cmd.hand].held or "", cmd.hand))
-        yield _Dwell(float(cmd.dwell))
-        yield self._move(cmd.hand, self.layout.rest(cmd.hand), lift=0.03)
