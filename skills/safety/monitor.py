@@ -59,6 +59,11 @@ from skills.safety.separation import (
 )
 
 MODES = ("free", "ssm_reduced", "pfl", "stopped")
+#: A protective stop for a keep-out part (head, neck) holds until the part is
+#: ``RESUME_HYSTERESIS`` beyond the protective distance, or for this long [s] and then as soon as
+#: SSM allows any speed again (beyond S_p at rest): a robot that stopped just inside S_p with the
+#: person still would otherwise never move again (it cannot move away while stopped).
+RESUME_HOLD_S = 0.5
 #: A robot point slower than this [m/s] counts as standing still for the speed ratio: the
 #: position controller's settling at the end of a move (measured: up to about 2 mm/s), a
 #: tenth of UR's 50 mm/s tool-speed safety tolerance (REFERENCE.md).
@@ -201,7 +206,8 @@ class WholeBodyMonitor:
         self.scale = 1.0
         self.mode = "free"
         self.fault: str | None = None
-        self._stopped: set[str] = set()
+        #: Keep-out parts under a protective stop, with the time it began [s].
+        self._stopped: dict[str, float] = {}
         self._compression: dict[str, float] = {}
         self._traj = TrajectorySafety()
         #: For the executor's report: the last whole-body separation [m] and whether a person
@@ -283,12 +289,14 @@ class WholeBodyMonitor:
             # A protective stop for a keep-out part holds until it is clearly away again.
             if lim.keep_out:
                 if allowed <= 0.0:
-                    self._stopped.add(r.part)
+                    self._stopped.setdefault(r.part, prox.time_s)
                 elif r.part in self._stopped:
-                    if r.distance < self.ssm.protective_distance(0.0, r.scaling_speed)[0] + RESUME_HYSTERESIS:
+                    held = prox.time_s - self._stopped[r.part]
+                    if r.distance < self.ssm.protective_distance(0.0, r.scaling_speed)[0] + RESUME_HYSTERESIS \
+                            and held < RESUME_HOLD_S - 1e-9:
                         allowed = v_ssm = 0.0
                     else:
-                        self._stopped.discard(r.part)
+                        del self._stopped[r.part]
             s = 1.0 if r.scaling_speed <= 0 else f * allowed / r.scaling_speed
             if s < scale:
                 scale = s

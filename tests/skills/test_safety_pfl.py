@@ -139,6 +139,23 @@ def test_head_near_stops_and_resumes_with_hysteresis():
     assert mon(0.016, None) > 0.0
 
 
+def test_a_keep_out_stop_resumes_after_its_hold_time_beyond_s_p():
+    # The robot stopped just inside S_p of the head and stands; the person stays still beyond
+    # S_p at rest but within the hysteresis: the stop holds 0.5 s, then SSM's speed applies.
+    state = {"d": 0.4}
+    mon = _monitor(lambda t, s: _prox(t, _region(d=1.0), _region("head", "head", d=state["d"])))
+    assert mon(0.0, None) == 0.0
+    s_p0 = mon.ssm.protective_distance(0.0, 1.0)[0]
+    state["d"] = s_p0 + 0.02
+    assert mon(0.25, None) == 0.0 and mon.mode == "stopped"
+    assert mon(0.5, None) > 0.0
+    assert mon.scale == pytest.approx(0.96 * mon.ssm.speed(s_p0 + 0.02, 1.0) / 1.0)
+    state["d"] = s_p0 - 0.01  # within S_p again: stopped again, the hold starts anew
+    assert mon(0.6, None) == 0.0
+    state["d"] = s_p0 + 0.02
+    assert mon(0.9, None) == 0.0 and mon(1.1, None) > 0.0
+
+
 @pytest.mark.parametrize("case", ["nan", "inf", "stale", "missing", "error", "wrong type"])
 def test_fail_safe_cases_stop(case):
     def measure(t, s):
