@@ -67,7 +67,8 @@ ROBOT_REACH_M = 1.05
 #: How long a human step may take before it counts as failed [s].
 HUMAN_STEP_TIMEOUT_S = 60.0
 #: The two kinds of safety of the cell: the tool-point monitor with its speed fallback (the
-#: default) and the whole-body monitor (SSM and PFL per body region; ``docs/safety.md``).
+#: default, ``safety=True``) and the whole-body monitor (SSM and PFL per body region,
+#: ``safety="whole-body"``; ``docs/safety.md``).
 TOOL_POINT, WHOLE_BODY = "tool-point", "whole-body"
 #: The constants of whole-body SSM in this cell: ISO 13855's approach speeds and intrusion distance,
 #: REFERENCE.md's uncertainties, and the reaction time of this executor: the body model is
@@ -124,10 +125,11 @@ class SimWorld:
             raise ValueError(f"unknown deviation(s) {', '.join(unknown)}; known: {', '.join(DEVIATIONS)}")
         if safety not in (True, False, TOOL_POINT, WHOLE_BODY):
             raise ValueError(f"safety: expected True, False, {TOOL_POINT!r} or {WHOLE_BODY!r}, got {safety!r}")
-        if safety_samples is not None and safety is not WHOLE_BODY and safety != WHOLE_BODY:
-            raise ValueError("safety_samples: audit records come from the whole-body monitor (safety='whole-body')")
         self.safety = WHOLE_BODY if safety == WHOLE_BODY else (TOOL_POINT if safety else "off")
-        cell_model, human_layout = whole_body_layout(model) if self.safety == WHOLE_BODY else (model, HUMAN_LAYOUT)
+        if safety_samples is not None and self.safety != WHOLE_BODY:
+            raise ValueError("safety_samples: audit records come from the whole-body monitor (safety='whole-body')")
+        cell_model, human_layout, surfaces = whole_body_layout(model) if self.safety == WHOLE_BODY \
+            else (model, HUMAN_LAYOUT, {})
         #: The model with this cell's positions (the same states and actions).
         self.model = cell_model
         seeds = np.random.SeedSequence(seed).spawn(4)
@@ -150,8 +152,10 @@ class SimWorld:
         self._stopper = _StopMonitor()
         self.cell.monitors.append(self._stopper)
         self.monitor: WholeBodyMonitor | CollaborativeMonitor | None = None
-        #: The person as collision capsules in the cell's world (whole-body safety only).
+        #: The person's capsules shown in the cell's window (whole-body safety with ``gui`` only;
+        #: distances are computed from :func:`body_parts` directly).
         self.body: HumanCollisionBodies | None = None
+        self.proximity: CellProximity | None = None
         if self.safety == TOOL_POINT:
             ssm = SpeedSeparationMonitor(self.human, DEFAULT_ZONE, braking=cell_braking())
             self.monitor = CollaborativeMonitor(ssm)
@@ -159,14 +163,15 @@ class SimWorld:
         elif self.safety == WHOLE_BODY:
             from skills.simworld.audit import AuditRecorder
 
-            self.body = HumanCollisionBodies(self.cell.client, self.human, visible=gui)
-            proximity = CellProximity(self.cell, self.body, self._carried_bodies,
-                                      lambda: sorted(self.human.held.values()))
+            if gui:
+                self.body = HumanCollisionBodies(self.cell.client, self.human, visible=True)
+            proximity = self.proximity = CellProximity(self.cell, lambda: body_parts(self.human),
+                                                       self._carried_bodies, lambda: sorted(self.human.held.values()))
             recorder = AuditRecorder(self, safety_samples) if safety_samples is not None else None
             self.monitor = WholeBodyMonitor(proximity, [p.name for p in body_parts(self.human)],
                                             load_limits(), params=CELL_SSM, on_sample=recorder)
             self.cell.monitors.append(self.monitor)
-        self.perception = Perception(self.model)
+        self.perception = Perception(self.model, surfaces=surfaces or None)
         #: Real-human mode (see :meth:`_poll_humans`); None: the simulated human acts at once.
         self.confirm = confirm
         self._robot: _RobotJob | None = None
