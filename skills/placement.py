@@ -52,8 +52,14 @@ import pybullet
 from numpy.typing import NDArray
 
 from knowledge.errors import InputError
-from knowledge.plans import Constraint, Plan, Reference, load_reference, read_plan
-from knowledge.plans.reference import PartGeometry, pose, position_error_m, slot_rotation_error_deg
+from knowledge.plans import Constraint, Plan, Reference, read_plan
+from knowledge.plans.reference import (
+    PartGeometry,
+    plan_reference,
+    pose,
+    position_error_m,
+    slot_rotation_error_deg,
+)
 from skills.cell import GRIPPER, Cell, ExecutionReport, RobotState
 from skills.cell.meshes import mesh_shapes, stl_volume_m3
 from skills.motion import HOME_Q, IKError, MotionError, Trajectory, plan_path, plan_point_to_point
@@ -317,7 +323,7 @@ class Assembly:
         self.ids: dict[str, int] = {}
         self.com: dict[str, F64] = {}
         self.geometry = {g.name: g for g in reference.parts}
-        self.use_meshes = use_meshes and all(g.mesh.is_file() for g in reference.parts)
+        self.use_meshes = use_meshes and all(g.mesh is not None and g.mesh.is_file() for g in reference.parts)
         self.result = RunResult(plan.product)
         self._held: tuple[str, int] | None = None
         import tempfile
@@ -344,7 +350,7 @@ class Assembly:
         lo, hi = np.array(g.bbox_min_m), np.array(g.bbox_max_m)
         color = {"seating": (0.75, 0.55, 0.3, 1), "leg": (0.55, 0.35, 0.2, 1), "back": (0.7, 0.5, 0.25, 1)}.get(
             g.type, (0.6, 0.6, 0.6, 1))
-        if self.use_meshes:
+        if self.use_meshes and g.mesh is not None:
             col, vis = mesh_shapes(self.p, g.mesh, color, g.mesh_position_m, g.mesh_quaternion_xyzw, concave=static)
             volume = stl_volume_m3(g.mesh)
         else:
@@ -848,7 +854,7 @@ class Assembly:
 def execute_plan(plan: Plan, seed: int = 0, gui: bool = False, reference: Reference | None = None,
                  use_meshes: bool = True) -> RunResult:
     """Assemble ``plan``'s product in a new cell and measure each part (see the module docstring)."""
-    ref = reference if reference is not None else load_reference(plan.product)
+    ref = reference if reference is not None else plan_reference(plan)
     assembly = Assembly(plan, ref, np.random.default_rng(seed), gui=gui, use_meshes=use_meshes)
     try:
         return assembly.run()
@@ -876,7 +882,7 @@ def run_plan_file(path: str | Path, seed: int, out_dir: Path, gui: bool = False)
 
     try:
         plan = read_plan(path)
-        reference = load_reference(plan.product)
+        reference = plan_reference(plan)
     except InputError as error:
         for d in error.diagnostics:
             print(d, file=sys.stderr)

@@ -1,14 +1,16 @@
 """The synthetic products: parts, their types and the slots where the children go.
 
-``chair`` (seating + 4 legs + back), ``bench`` (seating + 4 legs) and ``toolbox`` (two sides
-joined in an L).  The chair and bench slots come from ``chair_bench_constraints.yaml`` in the
-3rdHand data folder when it is present (read at run time), else from a built-in approximate
-geometry.
+Every product is a product file (``knowledge/demonstrations/products/*.yaml``, see
+:mod:`knowledge.demonstrations.productfile`): ``chair`` (seating + 4 legs + back), ``bench``
+(seating + 4 legs), ``stool`` (seating + 3 legs) and ``toolbox`` (two sides joined in an L).
+A product whose file names a ``study_reference`` (the chair, the bench) takes its slots from
+``chair_bench_constraints.yaml`` in the 3rdHand data folder when it is present (read at run
+time), else from the approximate geometry of its file.
 """
 
 from __future__ import annotations
 
-import math
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,8 +24,9 @@ from knowledge.demonstrations.geometry import (
     make_pose,
     quat_to_matrix,
 )
+from knowledge.demonstrations.productfile import ProductData, builtin_products, resolve_product
 
-PRODUCTS = ("chair", "bench", "toolbox")
+PRODUCTS = ("chair", "bench", "toolbox")  #: the products of the detection figures (every built-in: builtin_products())
 
 
 @dataclass(frozen=True)
@@ -52,49 +55,36 @@ def _pose_wxyz(position: Sequence[float], q_wxyz: Sequence[float]) -> FloatArray
     return make_pose(np.asarray(position, float), quat_to_matrix(np.asarray(q_wxyz, float)))
 
 
-_X_FLIP = (0.0, 1.0, 0.0, 0.0)  # 180 deg about x, w x y z
+def _file_slots(spec: ProductData) -> list[Slot]:
+    """The slots written in the product file (children of the root)."""
+    return [Slot(s.id, s.child_type, _pose_wxyz(s.position_m, s.quaternion_wxyz)) for s in spec.slots]
 
 
-def _builtin_slots(name: str) -> list[Slot]:
-    """An approximate geometry of our own: legs under the seat corners, back on an edge."""
-    if name == "chair":
-        legs = [(0.11, -0.11), (-0.11, 0.11), (-0.11, -0.11), (0.11, 0.11)]
-        slots = [Slot("c0", "back", _pose_wxyz((0.0, 0.0, 0.125), (1, 0, 0, 0)))]
-        slots += [Slot(f"c{i + 1}", "leg", _pose_wxyz((x, 0.0, z), _X_FLIP)) for i, (x, z) in enumerate(legs)]
-        return slots
-    if name == "bench":
-        legs = [(0.075, -0.075), (-0.075, 0.075), (-0.075, -0.075), (0.075, 0.075)]
-        return [Slot(f"c{i + 1}", "leg", _pose_wxyz((x, -0.02, z), _X_FLIP)) for i, (x, z) in enumerate(legs)]
-    # toolbox corner: the front side stands at the left side's end, turned 90 deg about z.
-    return [Slot("corner", "side_long", _pose_wxyz((0.09, 0.0, 0.0), (math.cos(math.pi / 4), 0, 0, math.sin(math.pi / 4))))]
+def load_product(name: str | os.PathLike[str], constraints_path: str | Path | None = None) -> Product:
+    """The product ``name`` (a built-in product, see :func:`builtin_products`, or a product
+    file's path) with its slots.
 
-
-def load_product(name: str, constraints_path: str | Path | None = None) -> Product:
-    """The product ``name`` (one of :data:`PRODUCTS`) with its slots.
-
-    For the chair and the bench the slots are read from ``constraints_path`` (default: the
-    3rdHand data folder's ``chair_bench_constraints.yaml``) when that file exists.
+    For a product with a ``study_reference`` (the chair, the bench) the slots are read from
+    ``constraints_path`` (default: the 3rdHand data folder's ``chair_bench_constraints.yaml``)
+    when that file exists, else from the product file.
     """
-    if name not in PRODUCTS:
-        raise ValueError(f"unknown product '{name}', expected one of {', '.join(PRODUCTS)}")
-    if name == "toolbox":
-        return Product("toolbox", "/toolbox/side_left", ("/toolbox/side_left", "/toolbox/side_front"),
-                       ("side_short", "side_long"), tuple(_builtin_slots("toolbox")), "built-in")
-    path = Path(constraints_path) if constraints_path else data.constraints_file()
+    if str(name) not in builtin_products() and not str(name).endswith((".yaml", ".yml")):
+        raise ValueError(f"unknown product '{name}', expected one of {', '.join(builtin_products())} or a product file")
+    spec = resolve_product(name)
     slots: list[Slot] = []
-    source = "built-in"
-    if path is not None and path.is_file():
+    source = spec.path
+    path = Path(constraints_path) if constraints_path else data.constraints_file()
+    if spec.study_reference and path is not None and path.is_file():
         document = yaml.safe_load(path.read_text(encoding="utf-8"))
-        for entry in document[name]["constraints"]:
+        for entry in document[spec.study_reference]["constraints"]:
             child = str(entry["child"])
             child_type = "leg" if "/leg" in child else child.rsplit("/", 1)[1]
             slots.append(Slot(str(entry["ref_id"]), child_type,
                               _pose_wxyz(entry["position_m"], entry["quaternion_wxyz"])))
         source = str(path)
     else:
-        slots = _builtin_slots(name)
-    root = f"/{name}/seating"
-    children = [f"/{name}/leg{i}" for i in range(1, 5)] + (["/chair/back"] if name == "chair" else [])
-    types = ["seating"] + ["leg"] * 4 + (["back"] if name == "chair" else [])
-    return Product(name, root, tuple([root] + children), tuple(types),
+        slots = _file_slots(spec)
+    others = [p for p in spec.parts if p.name != spec.root]
+    return Product(spec.name, spec.root, tuple([spec.root] + [p.name for p in others]),
+                   tuple([spec.part(spec.root).type] + [p.type for p in others]),
                    tuple(sorted(slots, key=lambda s: s.slot)), source)

@@ -197,7 +197,8 @@ def _script_furniture(scene: _Scene, spec: Product) -> None:
     rng.shuffle(leg_slots)  # type: ignore[arg-type]
     plan = list(zip(legs, leg_slots, strict=True))
     for c in others:  # the back last, or (now and then) before the last legs
-        slot_c = next(s for s in spec.slots if s.child_type == c.rsplit("/", 1)[1])
+        kind = spec.part_types[spec.parts.index(c)]
+        slot_c = next(s for s in spec.slots if s.child_type == kind)
         at = len(plan) if rng.random() >= scene.realism.out_of_order_rate else int(rng.integers(1, max(len(plan), 2)))
         plan.insert(at, (c, slot_c))
     if len(plan) > 1 and rng.random() < scene.realism.forget_rate:

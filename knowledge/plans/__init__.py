@@ -48,6 +48,7 @@ from knowledge.plans.reference import (
     axis_error_deg,
     load_reference,
     match_slots,
+    plan_reference,
     reference_file,
 )
 from knowledge.plans.transfer import TransferReport, default_mapping, transfer
@@ -89,6 +90,7 @@ __all__ = [
     "learn_plan",
     "load_reference",
     "match_slots",
+    "plan_reference",
     "read_edits",
     "read_plan",
     "reference_file",

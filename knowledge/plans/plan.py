@@ -26,6 +26,8 @@ File format (``kind: plan``, ``version: 1``; see ``docs/plans.md``)::
     steps: [/chair/leg1]
     provenance: [learned from 3 synthetic chair demonstrations]
     edits: []            # the edits applied since the plan was learned or transferred
+    product_file: stool.yaml   # optional: the product file (kind: product) of a product that is
+                               # not built in, relative to the plan file's folder
 
 Reading checks every field with ``FILE:LINE:COL`` diagnostics (:class:`PlanError`, codes
 ``PLN...``) and the plan's invariants: unique part names, every child and parent a part of
@@ -129,6 +131,7 @@ class Plan:
     steps: tuple[str, ...]
     provenance: tuple[str, ...] = ()
     edits: tuple[dict[str, Any], ...] = ()
+    product_file: str = ""  #: the product file of a product that is not built in (absolute once read)
 
     def constraint(self, child: str) -> Constraint | None:
         return next((c for c in self.constraints if c.child == child), None)
@@ -191,7 +194,12 @@ class Plan:
                     out.append(f"the parent '{c.parent}' of '{c.child}' is neither the root nor placed by a step")
         return out
 
-    def as_document(self) -> dict[str, Any]:
+    def as_document(self, folder: Path | None = None) -> dict[str, Any]:
+        """The plan as a document; ``product_file`` relative to ``folder`` (where it is written)."""
+        extra: dict[str, Any] = {}
+        if self.product_file:
+            extra["product_file"] = (os.path.relpath(self.product_file, folder) if folder is not None
+                                     else self.product_file).replace(os.sep, "/")
         return {
             "kind": "plan",
             "version": PLAN_VERSION,
@@ -202,7 +210,7 @@ class Plan:
             "steps": list(self.steps),
             "provenance": list(self.provenance),
             "edits": [dict(e) for e in self.edits],
-        }
+        } | extra
 
 
 def _r(values: Iterable[float], digits: int) -> list[float]:
@@ -257,6 +265,7 @@ PLAN_SCHEMA = Record({
     "steps": Field(ListOf(Text()), required=True, doc="children in placing order"),
     "provenance": Field(ListOf(Text()), doc="how the plan was made"),
     "edits": Field(ListOf(_AnyMapping({}, what="edit")), doc="edits applied since it was learned or transferred"),
+    "product_file": Field(Text(), doc="the product file of a product that is not built in, relative to the plan's folder"),
 }, what="plan")
 
 
@@ -320,7 +329,8 @@ def plan_from_document(doc: LDict, root_node: YNode, ctx: Ctx) -> Plan | None:
         return None
     plan = Plan(str(doc["product"]), str(doc["root"]), parts,
                 tuple(sorted(constraints, key=lambda c: c.child)), tuple(str(s) for s in doc["steps"]),
-                tuple(str(s) for s in doc.get("provenance", [])), tuple(dict(e) for e in doc.get("edits", [])))
+                tuple(str(s) for s in doc.get("provenance", [])), tuple(dict(e) for e in doc.get("edits", [])),
+                str(doc.get("product_file", "")))
     for problem in plan.problems():
         ctx.error(root_node.mark, "PLN010", "", problem)
     return None if ctx.diagnostics else plan
@@ -348,6 +358,8 @@ def read_plan(path: str | os.PathLike[str]) -> Plan:
     plan = plan_from_document(doc, root, ctx)
     if plan is None:
         raise PlanError(ctx.diagnostics)
+    if plan.product_file and not Path(plan.product_file).is_absolute():
+        plan = plan.with_(product_file=str((Path(path).parent / plan.product_file).resolve()))
     return plan
 
 
@@ -370,7 +382,7 @@ def write_plan(path: str | os.PathLike[str], plan: Plan) -> Path:
     problems = plan.problems()
     if problems:
         raise ValueError("refusing to write an invalid plan: " + "; ".join(problems))
-    return write_text_atomic(Path(path), dump_yaml(plan.as_document()))
+    return write_text_atomic(Path(path), dump_yaml(plan.as_document(Path(path).resolve().parent)))
 
 
 def write_text_atomic(target: Path, text: str) -> Path:

@@ -1,11 +1,15 @@
-"""The study's reference assemblies and part geometry, read at run time from the 3rdHand data.
+"""A product's reference assembly and part geometry: its product file, or the study's data.
 
-``chair_bench_constraints.yaml`` (in ``$COBOT_3RDHAND_DATA``, else ``../shared/data/3rdhand``;
-never copied into the repository) gives, per product, the root, the parts (type, mesh, the
-mesh pose in the part's body frame, the mesh's bounding box in the body frame) and the
-reference constraints (one per slot; the four legs are interchangeable, the slot is the
-constraint).  :func:`load_reference` reads it with located YAML and checks the fields used
-here, raising :class:`~knowledge.plans.plan.PlanError` (``PLN1xx``) with ``FILE:LINE:COL``.
+Every product is a product file (:mod:`knowledge.demonstrations.productfile`: parts with boxes
+or meshes, slots, symmetries, tolerance).  For a product whose file names a
+``study_reference`` (the chair, the bench), ``chair_bench_constraints.yaml`` (in
+``$COBOT_3RDHAND_DATA``, else ``../shared/data/3rdhand``; never copied into the repository)
+gives, when present, the root, the parts (type, mesh, the mesh pose in the part's body frame,
+the mesh's bounding box in the body frame) and the reference constraints (one per slot; the
+four legs are interchangeable, the slot is the constraint).  :func:`load_reference` reads it
+with located YAML and checks the fields used here, raising
+:class:`~knowledge.plans.plan.PlanError` (``PLN1xx``) with ``FILE:LINE:COL``; the symmetries
+always come from the product file.
 
 The errors of a plan against the reference are measured as in the study: position error =
 distance between the constraint's and the slot's child origin [m]; orientation error = the
@@ -25,11 +29,12 @@ import numpy as np
 
 from knowledge.demonstrations import data
 from knowledge.demonstrations.geometry import FloatArray, make_pose, quat_to_matrix
+from knowledge.demonstrations.productfile import ProductData, Symmetry, resolve_product
 from knowledge.errors import Diagnostic
 from knowledge.plans.plan import Dof, Plan, PlanError, normalised, to_python
 from knowledge.yamlio import YNode, load_file
 
-PRODUCTS = ("chair", "bench")
+PRODUCTS = ("chair", "bench")  #: the study's products (with a reference in the 3rdHand data)
 
 
 @dataclass(frozen=True)
@@ -38,7 +43,7 @@ class PartGeometry:
 
     name: str
     type: str
-    mesh: Path  #: absolute path of the STL (it may not exist)
+    mesh: Path | None  #: absolute path of the STL (it may not exist); None: a box
     mesh_position_m: tuple[float, float, float]  #: mesh origin in the body frame [m]
     mesh_quaternion_xyzw: tuple[float, float, float, float]  #: mesh orientation in the body frame
     bbox_min_m: tuple[float, float, float]  #: the mesh's bounding box in the body frame [m]
@@ -55,6 +60,7 @@ class Slot:
     position_m: tuple[float, float, float]
     quaternion_wxyz: tuple[float, float, float, float]
     dof: Dof
+    symmetries: tuple[Symmetry, ...] = ()  #: the child's declared symmetries (product file)
 
     def matrix(self) -> FloatArray:
         return make_pose(np.array(self.position_m), quat_to_matrix(np.array(self.quaternion_wxyz)))
@@ -69,6 +75,7 @@ class Reference:
     tolerance_position_m: float
     tolerance_orientation_deg: float
     source: str
+    product_file: str = ""
 
     def part(self, name: str) -> PartGeometry:
         return next(p for p in self.parts if p.name == name)
@@ -99,20 +106,55 @@ def _text(display: str, node: YNode | None, path: str) -> str:
 
 
 def load_reference(product: str, path: str | os.PathLike[str] | None = None) -> Reference:
-    """The reference assembly of ``product`` (``chair`` or ``bench``).
+    """The reference assembly of ``product``: a built-in product's name or a product file.
+
+    With a ``study_reference`` in the product file and the study's data file (``path``, default
+    the data folder's), the study's geometry; else the product file's own.
 
     Raises:
-        PlanError: the file is missing (PLN100), lacks the product (PLN101) or a field is
+        ProductError: the product file is bad or unknown.
+        PlanError: the study's data file lacks the product (PLN101) or a field is
             malformed (PLN102).
     """
+    spec = resolve_product(product)
     target = Path(path) if path is not None else reference_file()
-    if target is None:
-        raise PlanError([Diagnostic(str(data.data_dir() / "chair_bench_constraints.yaml"), 0, 0, "PLN100",
+    if not spec.study_reference or target is None:
+        return reference_of(spec)
+    reference = _study_reference(spec.study_reference, target)
+    symmetries = {t: spec.symmetries_of(t) for t in {s.child_type for s in reference.slots}}
+    return Reference(spec.name, reference.root, reference.parts,
+                     tuple(Slot(s.ref_id, s.parent, s.child_type, s.position_m, s.quaternion_wxyz, s.dof,
+                                symmetries[s.child_type]) for s in reference.slots),
+                     reference.tolerance_position_m, reference.tolerance_orientation_deg, reference.source, spec.path)
+
+
+def plan_reference(plan: Plan) -> Reference:
+    """The reference of a plan's product: its ``product_file`` when it names one, else the
+    built-in product of its name."""
+    return load_reference(plan.product_file or plan.product)
+
+
+def reference_of(spec: ProductData) -> Reference:
+    """The reference written in a product file (its boxes, meshes in the data folder, slots)."""
+    base = data.data_dir()
+    parts = tuple(PartGeometry(p.name, p.type, (base / p.mesh).resolve() if p.mesh else None, p.mesh_position_m,
+                               (p.mesh_quaternion_wxyz[1], p.mesh_quaternion_wxyz[2], p.mesh_quaternion_wxyz[3],
+                                p.mesh_quaternion_wxyz[0]), p.box_min_m, p.box_max_m) for p in spec.parts)
+    slots = tuple(Slot(s.id, s.parent, s.child_type, s.position_m, s.quaternion_wxyz,
+                       Dof(s.dof_translation_m, s.dof_rotation_rpy_rad), spec.symmetries_of(s.child_type))
+                  for s in spec.slots)
+    return Reference(spec.name, spec.root, parts, slots, spec.tolerance_position_m, spec.tolerance_orientation_deg,
+                     spec.path, spec.path)
+
+
+def _study_reference(product: str, target: Path) -> Reference:
+    if not target.is_file():
+        raise PlanError([Diagnostic(str(target), 0, 0, "PLN100",
                                     f"the 3rdHand reference file is missing; set ${data.ENV_VAR} to the data folder")])
     root, diagnostics, display = load_file(target)
     if root is None:
         raise PlanError(diagnostics)
-    if product not in PRODUCTS or root.get(product) is None:
+    if root.get(product) is None:
         raise _fail(display, root, "PLN101", product, f"no product '{product}'; expected one of {', '.join(PRODUCTS)}")
     node = root.get(product)
     assert node is not None
@@ -187,19 +229,45 @@ def full_rotation_error_deg(T_a: FloatArray, T_b: FloatArray) -> float:
     return math.degrees(math.acos(float(np.clip((np.trace(r) - 1.0) / 2.0, -1.0, 1.0))))
 
 
+def _axis_rotation(axis: int, angle: float) -> FloatArray:
+    c, s = math.cos(angle), math.sin(angle)
+    i, j = (axis + 1) % 3, (axis + 2) % 3
+    R = np.eye(3)
+    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
+    return R
+
+
+def _symmetry_turns(symmetries: tuple[Symmetry, ...]) -> list[FloatArray]:
+    """Every rotation of the discrete symmetries (products of their turns), identity first."""
+    turns = [np.eye(3)]
+    for sym in symmetries:
+        if sym.order >= 2:
+            turns = [R @ _axis_rotation(sym.axis, 2.0 * math.pi * k / sym.order) for R in turns for k in range(sym.order)]
+    return turns
+
+
 def slot_rotation_error_deg(T: FloatArray, slot: Slot) -> float:
     """The rotation error of a placed child against ``slot`` [deg], with the freedom the
     product data declares: rotation about an axis the slot's DoF leaves free (a chair leg about
-    its own axis) does not count, every other rotation does (the back turned 180 deg about its
-    own axis is 180 deg off).  Two or more free axes: only the remaining axis counts."""
-    free = slot.dof.free_rotation_axes()
-    if not free:
-        return full_rotation_error_deg(T, slot.matrix())
-    if len(free) == 1:
-        return axis_error_deg(T, slot.matrix(), free[0])
-    if len(free) == 2:
-        return axis_error_deg(T, slot.matrix(), 3 - free[0] - free[1])
-    return 0.0
+    its own axis) does not count, nor a turn of the child that its declared symmetries say
+    leaves it as it was (a square leg by 90 deg, a round one by any angle); every other
+    rotation does (the back, which declares no symmetry, turned 180 deg about its own axis is
+    180 deg off).  Two or more free axes: only the remaining axis counts."""
+    free = set(slot.dof.free_rotation_axes()) | {s.axis for s in slot.symmetries if s.order == 0}
+    best = math.inf
+    for turn in _symmetry_turns(slot.symmetries):
+        Tg = T.copy()
+        Tg[:3, :3] = T[:3, :3] @ turn
+        if not free:
+            error = full_rotation_error_deg(Tg, slot.matrix())
+        elif len(free) == 1:
+            error = axis_error_deg(Tg, slot.matrix(), next(iter(free)))
+        elif len(free) == 2:
+            error = axis_error_deg(Tg, slot.matrix(), 3 - sum(free))
+        else:
+            error = 0.0
+        best = min(best, error)
+    return best
 
 
 @dataclass(frozen=True)

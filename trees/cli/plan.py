@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from knowledge.demonstrations import read_symbols
-from knowledge.errors import Diagnostic, UsageError
+from knowledge.errors import Diagnostic, InputError, UsageError
 from knowledge.plans import (
     LEARNERS,
     OPS,
@@ -42,6 +42,7 @@ from knowledge.plans import (
     write_plan,
 )
 from knowledge.plans.plan import normalised
+from knowledge.plans.reference import plan_reference
 from trees.cli._common import (
     expect_kind,
     finite_float,
@@ -65,8 +66,8 @@ def register(subparsers: Any) -> None:
     learn = sub.add_parser("learn", help="learn a plan from symbols or synthetic demonstrations")
     src = learn.add_mutually_exclusive_group(required=True)
     src.add_argument("--symbols", metavar="FILE", help="a kind: symbols file")
-    src.add_argument("--synthetic", metavar="PRODUCT", choices=("chair", "bench"),
-                     help="generate, detect and cluster synthetic demonstrations of this product")
+    src.add_argument("--synthetic", metavar="PRODUCT", choices=("bench", "chair", "stool"),
+                     help="generate, detect and cluster synthetic demonstrations of this product (bench, chair, stool)")
     learn.add_argument("--product", help="product name (with --symbols; default: from the part names)")
     learn.add_argument("--root", help="the part on the fixture (with --symbols; default /PRODUCT/seating)")
     learn.add_argument("--demos", type=positive_int, default=3, help="synthetic demonstrations (default 3)")
@@ -113,8 +114,9 @@ def register(subparsers: Any) -> None:
 
     tr = sub.add_parser("transfer", help="transfer a plan to a similar product")
     tr.add_argument("plan", metavar="PLAN", help="the plan file to transfer")
-    tr.add_argument("--to", required=True, metavar="PRODUCT", choices=("chair", "bench"),
-                    help="the product to transfer to: chair or bench")
+    tr.add_argument("--to", required=True, metavar="PRODUCT",
+                    help="the product to transfer to: a built-in product (chair, bench, stool, toolbox) or a "
+                         "product file (kind: product)")
     tr.add_argument("--map", action="append", default=[], metavar="SRC=DST",
                     help="a part correspondence (repeatable; DST empty drops SRC); default: same type and number")
     tr.add_argument("--out", required=True, metavar="PLAN", help="the transferred plan file to write")
@@ -214,17 +216,27 @@ def run_edit(args: argparse.Namespace) -> int:
 
 def run_transfer(args: argparse.Namespace) -> int:
     expect_kind(args.plan, "plan", "cobot plan transfer")
-    from knowledge.plans.pipeline import product_parts
+    from knowledge.demonstrations.productfile import resolve_product
 
     plan = read_plan(args.plan)
-    root, parts = product_parts(args.to)
+    if Path(args.to).suffix in (".yaml", ".yml"):
+        expect_kind(args.to, "product", "cobot plan transfer --to")
+    spec = resolve_product(args.to)
+    root, parts = spec.root, tuple(Part(p.name, p.type) for p in spec.parts)
+    target = load_reference(args.to)
+    try:
+        source = plan_reference(plan)
+    except InputError:  # a product of its own: the shapes are not compared
+        source = None
     mapping = {}
     for item in args.map:
         if "=" not in item:
             raise UsageError([Diagnostic("<command line>", 0, 0, "PLN302", f"--map expects SRC=DST, got '{item}'")])
         a, b = item.split("=", 1)
         mapping[a] = b
-    new, report = transfer(plan, args.to, root, parts, mapping)
+    new, report = transfer(plan, spec.name, root, parts, mapping, target, source)
+    if Path(args.to).suffix in (".yaml", ".yml"):
+        new = new.with_(product_file=str(Path(args.to).resolve()))
     write_plan(args.out, new)
     if args.json:
         print_json(report.as_dict())
@@ -241,7 +253,7 @@ def run_show(args: argparse.Namespace) -> int:
         return 0
     errors: dict[str, tuple[str, str, str]] = {}
     if args.reference:
-        for m in match_slots(plan, load_reference(plan.product)):
+        for m in match_slots(plan, plan_reference(plan)):
             errors[m.child] = (m.slot.ref_id if m.slot else "-", f"{m.position_error_m * 1000:.1f}",
                                f"{m.orientation_error_deg:.1f}" + (" WRONG" if m.wrong_association else ""))
     rows = []
