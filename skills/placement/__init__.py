@@ -1,0 +1,130 @@
+"""Validation by execution: the UR10 assembles a plan's product in the simulated cell.
+
+The seating lies on a fixture (a post under its centre, the seating clamped to it); the other
+parts wait on the table, the legs standing on their seat end, the back in a rack.  For every
+step of the plan the robot picks the child with its parallel gripper and places it at its
+constraint pose relative to its parent, within its degrees of freedom, on verified
+trajectories; each placed part's error against the reference is then measured in the
+simulator, and a part beyond the study's tolerance (15 mm or 20 deg) counts as fallen.
+
+Parts are the real meshes (STL in millimetres, scale 0.001, placed in the body frame by the
+scene transformation of ``chair_bench_constraints.yaml``; a dynamic part collides by its
+convex hull, the fixed seating by its triangles) with a mass of volume x
+:data:`DENSITY_KG_M3`; without the meshes, boxes of the meshes' bounding boxes.
+
+Grasps.  The parallel gripper (stroke 100 mm) closes across a leg's section (80 mm chair,
+61 mm bench) from above, the leg standing on its seat end, and across the back's 30 mm
+thickness at its side edge nearest the robot; the seating (300 mm) is never picked.  The
+seating lies upside down, so a leg is lowered into its slot from :data:`APPROACH_M` above,
+the tool vertical; the back, which then hangs below the seating, comes in sideways at its
+slot's height from outside the seating's outline.  Where a constraint lets the child turn
+about an axis (the legs about their own axis), the goal is chosen among rotations in that
+range (steps of :data:`DOF_STEP_RAD`, least turn of the tool first): the first whose whole
+motion plans, verifies and is collision-free in the planning scene wins.
+
+The joint.  Convex hulls cannot model pegs and holes, so a child does not collide with its
+parent; when the child is at its slot and still held, the joint forms (a fixed constraint to
+the parent at the pose where the child *is*) only if the child is within the tolerance of a
+reference slot for its type, as the study's simulator decided whether a part fell.  A child beyond it is left to
+gravity and falls.  After the last step the cell settles for :data:`SETTLE_S` and every
+child's pose is measured in the seating's frame: position error [mm] against the nearest
+reference slot of its type and orientation error [deg] as the angle between the y axes (the
+study ignores rotation about each part's own axis).  Every motion is a toppra or ruckig
+trajectory of the UR10 checked by ``skills.motion.verify``; robot contacts with anything but
+the held part are counted by a monitor and reported.
+
+``run_plan_file(path, seed, out_dir, gui)`` runs a ``kind: plan`` file and writes
+``out_dir/run.jsonl`` (one record per trajectory, per placed part, and a summary); exit code
+0 when no part fell, 1 otherwise, 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from knowledge.errors import InputError
+from knowledge.plans import Plan, Reference, read_plan
+from knowledge.plans.reference import plan_reference
+from skills.placement.assembly import Assembly
+from skills.placement.geometry import (
+    APPROACH_M,
+    DENSITY_KG_M3,
+    DOF_STEP_RAD,
+    SETTLE_S,
+    Move,
+    PlacementError,
+)
+from skills.placement.records import ContactMonitor, PartResult, RunResult
+from skills.placement.scene import PlanningScene
+
+__all__ = [
+    "APPROACH_M",
+    "DENSITY_KG_M3",
+    "DOF_STEP_RAD",
+    "SETTLE_S",
+    "Assembly",
+    "ContactMonitor",
+    "Move",
+    "PartResult",
+    "PlacementError",
+    "PlanningScene",
+    "RunResult",
+    "execute_plan",
+    "run_plan_file",
+    "write_log",
+]
+
+
+def execute_plan(plan: Plan, seed: int = 0, gui: bool = False, reference: Reference | None = None,
+                 use_meshes: bool = True) -> RunResult:
+    """Assemble ``plan``'s product in a new cell and measure each part (see the module docstring)."""
+    ref = reference if reference is not None else plan_reference(plan)
+    assembly = Assembly(plan, ref, np.random.default_rng(seed), gui=gui, use_meshes=use_meshes)
+    try:
+        return assembly.run()
+    finally:
+        assembly.close()
+
+
+def write_log(result: RunResult, out_dir: Path) -> Path:
+    """``out_dir/run.jsonl``: trajectories, parts, and a summary, one JSON object a line."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / "run.jsonl"
+    lines = [json.dumps(t, sort_keys=False) for t in result.trajectories]
+    lines += [json.dumps(p.record(), sort_keys=False) for p in result.parts]
+    lines.append(json.dumps({"record": "summary", "product": result.product, "parts": len(result.parts),
+                             "fallen": result.fallen, "trajectories": len(result.trajectories),
+                             "robot_contacts": result.robot_contacts, "sim_time_s": round(result.sim_time_s, 3)}))
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def run_plan_file(path: str | Path, seed: int, out_dir: Path, gui: bool = False) -> int:
+    """Run a ``kind: plan`` file in the simulated cell: 0 when the plan is the whole product and
+    no part fell, 1 otherwise (an empty plan is not run), 2 on bad input."""
+    from knowledge.plans.completeness import completeness_message
+
+    try:
+        plan = read_plan(path)
+        reference = plan_reference(plan)
+    except InputError as error:
+        for d in error.diagnostics:
+            print(d, file=sys.stderr)
+        return 2
+    incomplete = completeness_message(plan, reference)
+    if not plan.steps:
+        print(f"{path}: {incomplete}", file=sys.stderr)
+        return 1
+    result = execute_plan(plan, seed=seed, gui=gui, reference=reference)
+    write_log(result, Path(out_dir))
+    for r in result.parts:
+        print(f"{r.part}: {r.position_error_mm:.1f} mm, {r.orientation_error_deg:.1f} deg"
+              + (" FALLEN" if r.fallen else "") + (f" ({r.note})" if r.note else ""), file=sys.stderr)
+    if incomplete:
+        print(f"{path}: {incomplete}", file=sys.stderr)
+        return 1
+    return 1 if result.fallen else 0

@@ -1,0 +1,117 @@
+"""The placement cell's constants, its small geometry helpers and the planned motion record."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from knowledge.plans.reference import (
+    PartGeometry,
+)
+from skills.motion import Trajectory
+
+F64 = NDArray[np.float64]
+
+#: Density of the parts (wood) [kg/m^3]: chair leg 0.46 kg, back 1.6 kg.
+DENSITY_KG_M3 = 500.0
+#: The child moves this far along its own y axis before it is joined (approach) [m].
+APPROACH_M = 0.06
+#: Steps over a free rotation range [rad].
+DOF_STEP_RAD = math.pi / 4
+#: Where the fixture post stands (cell frame) [m] and its section [m].
+FIXTURE_XY = (0.60, -0.15)
+FIXTURE_SECTION_M = 0.10
+#: Lowest height of the seating's joined face (turned up) above the table [m] ...
+ROOT_MIN_HEIGHT_M = 0.30
+#: ... raised so that a child hanging below the seating clears the table by this at its approach [m].
+HANG_CLEARANCE_M = 0.05
+#: Where the legs wait on the table (a row on the side away from hanging children) [m].
+PARTS_ROW_Y = 0.50
+PARTS_ROW_X0 = 0.25
+PARTS_ROW_STEP = 0.14
+#: Distance of the back's rack from the fixture, on the back's side [m].
+RACK_OFFSET_M = 0.50
+#: A leg is held from above this far below its free end [m] (the palm stays 15 mm above it).
+TOP_GRASP_DEPTH_M = 0.045
+#: The back is held at its side edge, this far from its seat end [m], the TCP this far inside the edge [m].
+SIDE_GRASP_FROM_END_M = 0.10
+SIDE_GRASP_DEPTH_M = 0.045
+#: Horizontal clearance of a carried part from its parent's outline before it moves in [m].
+CLEARANCE_M = 0.03
+#: Sim time to settle after each release and at the end [s].
+RELEASE_SETTLE_S = 0.3
+SETTLE_S = 1.0
+#: Consecutive IK solutions along a path may differ by at most this per joint [rad].
+MAX_JOINT_STEP_RAD = 0.6
+#: Straight moves: IK points at most this far apart [m] (at least LINE_POINTS).
+LINE_STEP_M = 0.05
+LINE_POINTS = 5
+#: A point near the robot that transfers may pass through (cell frame) [m].
+NEAR_XY = (0.30, 0.0)
+#: ... or one beside the fixture, on the side of the parts' row, this far from its centre [m].
+BESIDE_M = 0.40
+#: Height of the TCP for moves between the fixture and the table [m].
+SAFE_HEIGHT_M = 0.55
+#: Margins of the planning scene's obstacle boxes and of the carried part's box [m].
+SCENE_MARGIN_M = 0.01
+HELD_MARGIN_M = 0.005
+#: On its joining move the carried part keeps this gap from bodies other than its parent [m].
+JOIN_GAP_M = 0.003
+
+
+@dataclass(frozen=True)
+class Move:
+    """One planned motion: ``kind`` "line" (toppra through IK points) or "joint" (ruckig),
+    its joint waypoints and the verified trajectory."""
+
+    kind: str
+    waypoints: F64
+    traj: Trajectory
+
+
+def _corners(g: PartGeometry) -> list[F64]:
+    lo, hi = g.bbox_min_m, g.bbox_max_m
+    return [np.array([(lo, hi)[i][0], (lo, hi)[j][1], (lo, hi)[k][2]], float)
+            for i in (0, 1) for j in (0, 1) for k in (0, 1)]
+
+
+class PlacementError(Exception):
+    """A step could not be executed (no goal within the degrees of freedom could be planned)."""
+
+
+# ----------------------------------------------------------------------------- geometry
+
+def _rot(axis: int, angle: float) -> F64:
+    c, s = math.cos(angle), math.sin(angle)
+    if axis == 0:
+        return np.array([[1, 0, 0], [0, c, -s], [0, s, c]], dtype=float)
+    if axis == 1:
+        return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]], dtype=float)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]], dtype=float)
+
+
+def _T(R: F64, p: Any) -> F64:
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = np.asarray(p, float)
+    return T
+
+
+def _slerp(R0: F64, R1: F64, s: float) -> F64:
+    from knowledge.demonstrations.geometry import slerp_matrix
+    return slerp_matrix(R0, R1, s)
+
+
+def _quat_xyzw(R: F64) -> list[float]:
+    from knowledge.demonstrations.geometry import matrix_to_quat
+    w, x, y, z = matrix_to_quat(R)
+    return [float(x), float(y), float(z), float(w)]
+
+
+def _R_from_xyzw(q: Any) -> F64:
+    from knowledge.demonstrations.geometry import quat_to_matrix
+    return quat_to_matrix(np.array([q[3], q[0], q[1], q[2]], float))

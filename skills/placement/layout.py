@@ -1,0 +1,215 @@
+"""Laying a plan's product out in the cell (see the package docstring)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pybullet
+
+from knowledge.plans import Constraint, Plan, Reference
+from knowledge.plans.reference import (
+    PartGeometry,
+    pose,
+)
+from skills.cell import Cell
+from skills.cell.meshes import mesh_shapes, stl_volume_m3
+from skills.placement.geometry import (
+    _T,
+    CLEARANCE_M,
+    DENSITY_KG_M3,
+    F64,
+    FIXTURE_SECTION_M,
+    FIXTURE_XY,
+    HANG_CLEARANCE_M,
+    PARTS_ROW_STEP,
+    PARTS_ROW_X0,
+    PARTS_ROW_Y,
+    RACK_OFFSET_M,
+    ROOT_MIN_HEIGHT_M,
+    SCENE_MARGIN_M,
+    PlacementError,
+    _corners,
+    _quat_xyzw,
+    _R_from_xyzw,
+    _rot,
+)
+from skills.placement.records import ContactMonitor, RunResult
+from skills.placement.scene import PlanningScene, _NoModel
+
+
+class Layout:
+    """A plan's product laid out in the cell: the fixture, the seating turned upside down on it, the
+    parts in a row or a rack, and their boxes in the planning scene."""
+
+    def __init__(self, plan: Plan, reference: Reference, rng: np.random.Generator, gui: bool = False,
+                 use_meshes: bool = True):
+        self.plan = plan
+        self.reference = reference
+        self.rng = rng
+        self.cell = Cell(_NoModel(), rng, gui=gui)
+        self.p = self.cell.p
+        self.ids: dict[str, int] = {}
+        self.com: dict[str, F64] = {}
+        self.geometry = {g.name: g for g in reference.parts}
+        self.use_meshes = use_meshes and all(g.mesh is not None and g.mesh.is_file() for g in reference.parts)
+        self.result = RunResult(plan.product)
+        self._held: tuple[str, int] | None = None
+        import tempfile
+        self._tmp = tempfile.TemporaryDirectory(prefix="cobot_placement_")
+        self.scene = PlanningScene(Path(self._tmp.name), self.cell.kin)
+        self._build()
+        names = {v: k for k, v in self.ids.items()} | {self.cell.table_id: "table", self.fixture_id: "fixture"}
+        names.update({b: n for n, b in self.racks.items()})
+        self.monitor = ContactMonitor(self.cell, names)
+        self.cell.monitors.append(self.monitor)
+
+    # ------------------------------------------------------------------ scene
+    def _geometry(self, name: str) -> PartGeometry:
+        g = self.geometry.get(name)
+        if g is None:
+            kind = self.plan.part_type(name)
+            g = next((x for x in self.reference.parts if x.type == kind), None)
+        if g is None:
+            raise PlacementError(f"no geometry for '{name}' in the reference ({self.reference.source})")
+        return g
+
+    def _body(self, name: str, T_world_body: F64, static: bool) -> int:
+        g = self._geometry(name)
+        lo, hi = np.array(g.bbox_min_m), np.array(g.bbox_max_m)
+        color = {"seating": (0.75, 0.55, 0.3, 1), "leg": (0.55, 0.35, 0.2, 1), "back": (0.7, 0.5, 0.25, 1)}.get(
+            g.type, (0.6, 0.6, 0.6, 1))
+        if self.use_meshes and g.mesh is not None:
+            col, vis = mesh_shapes(self.p, g.mesh, color, g.mesh_position_m, g.mesh_quaternion_xyzw, concave=static)
+            volume = stl_volume_m3(g.mesh)
+        else:
+            half = ((hi - lo) / 2.0).tolist()
+            center = ((hi + lo) / 2.0).tolist()
+            col = self.p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half, collisionFramePosition=center)
+            vis = self.p.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, visualFramePosition=center,
+                                           rgbaColor=list(color))
+            volume = float(np.prod(hi - lo))
+        mass = 0.0 if static else DENSITY_KG_M3 * volume
+        body = int(self.p.createMultiBody(mass, col, vis, basePosition=T_world_body[:3, 3].tolist(),
+                                          baseOrientation=_quat_xyzw(T_world_body[:3, :3]),
+                                          baseInertialFramePosition=((hi + lo) / 2.0).tolist()))
+        self.p.changeDynamics(body, -1, lateralFriction=0.9)
+        self.cell.add_body(name, body)
+        self.ids[name] = body
+        self.com[name] = (hi + lo) / 2.0
+        return body
+
+    def _build(self) -> None:
+        root = self.plan.root
+        g = self._geometry(root)
+        fx, fy = FIXTURE_XY
+        self.R_world_root = self._choose_root_orientation()
+        R = self.R_world_root
+        # the seating upside down: its joined face (y = 0) up, its other face on the post
+        hang = 0.0
+        for c in self.plan.constraints:
+            if c.parent == root and self._hangs(c):
+                T_rc = pose(c.position_m, c.quaternion_wxyz)
+                gc = self._geometry(c.child)
+                z = [(R @ (T_rc[:3, :3] @ corner + T_rc[:3, 3]))[2] for corner in _corners(gc)]
+                hang = max(hang, -min(z))
+        z_root = max(ROOT_MIN_HEIGHT_M, hang + HANG_CLEARANCE_M)  # it comes in sideways, at its slot's height
+        z_bottom = min((R @ corner)[2] for corner in _corners(g))
+        h = z_root + z_bottom
+        self.fixture_id = self.cell.add_box("fixture", (FIXTURE_SECTION_M, FIXTURE_SECTION_M, h), 0.0, (fx, fy, h / 2.0),
+                                            (0.3, 0.3, 0.35, 1.0))
+        self.T_world_root = _T(R, (fx, fy, z_root))
+        self._body(root, self.T_world_root, static=True)
+        # the legs stand on their joined end in a row on the side away from hanging children,
+        # a hanging child waits in a rack on its own side, already turned as it will be joined
+        hanging = [c for c in self.plan.constraints if c.parent == root and self._hangs(c)]
+        side = -1.0 if any((R @ pose(c.position_m, c.quaternion_wxyz)[:3, 3])[1] > 0 for c in hanging) else 1.0
+        self.row_side = side
+        self.racks: dict[str, int] = {}
+        x = PARTS_ROW_X0
+        by_child = {c.child: c for c in self.plan.constraints}
+        for step in self.plan.steps:
+            geo = self._geometry(step)
+            lo, hi = np.array(geo.bbox_min_m), np.array(geo.bbox_max_m)
+            noise = self.rng.uniform(-0.005, 0.005, 2)
+            cs = by_child.get(step)
+            if cs is not None and cs.parent == root and self._hangs(cs):
+                Rg = R @ pose(cs.position_m, cs.quaternion_wxyz)[:3, :3]
+                z_low = min((Rg @ corner)[2] for corner in _corners(geo))
+                T = _T(Rg, (fx + noise[0], -side * RACK_OFFSET_M + noise[1], 0.002 - z_low))
+                thin = int(np.argmin(hi - lo))
+                n = Rg[:, thin]
+                for s in (-1, 1):
+                    centre = T[:3, 3] + Rg @ ((hi + lo) / 2.0) + s * n * ((hi - lo)[thin] / 2.0 + 0.011)
+                    name = f"rack{len(self.racks)}:{step}"
+                    self.racks[name] = self.cell.add_box(name, (0.12, 0.02, 0.05) if abs(n[1]) > 0.5 else (0.02, 0.12, 0.05),
+                                                         0.0, (centre[0], centre[1], 0.025), (0.3, 0.3, 0.35, 1.0))
+            else:
+                # standing on its joined end (its y up)
+                T = _T(_rot(0, math.pi / 2), (x + noise[0], side * PARTS_ROW_Y + noise[1], 0.001 - lo[1]))
+                x += PARTS_ROW_STEP
+            self._body(step, T, static=False)
+        for c in self.plan.constraints:  # pegs and holes are not modelled: a child passes through its parent
+            if c.child in self.ids and c.parent in self.ids:
+                self.p.setCollisionFilterPair(self.ids[c.child], self.ids[c.parent], -1, -1, 0)
+        for _ in range(100):
+            self.cell.step_idle()
+        self.scene.add_box("table", _T(np.eye(3), (0.45, 0.0, -0.03)), np.array([-0.8, -1.0, -0.02]), np.array([0.8, 1.0, 0.02]))
+        self.scene.add_box("fixture", _T(np.eye(3), (fx, fy, h / 2.0)), -np.array([0.05, 0.05, h / 2.0]),
+                           np.array([0.05, 0.05, h / 2.0]), SCENE_MARGIN_M)
+        for name, body in self.racks.items():
+            pos, orn = self.p.getBasePositionAndOrientation(body)
+            half = np.array(self.p.getCollisionShapeData(body, -1)[0][3]) / 2.0
+            self.scene.add_box(name, _T(_R_from_xyzw(orn), pos), -half, half, SCENE_MARGIN_M)
+        for name in [root] + list(self.plan.steps):
+            self._scene_part(name)
+
+    def _hangs(self, c: Constraint) -> bool:
+        """The child hangs below its parent once the seating is turned upside down (the back)."""
+        T = pose(c.position_m, c.quaternion_wxyz)
+        return bool(T[1, 1] > 0.5)  # its y along the seating's y, which points down
+
+    def _choose_root_orientation(self) -> F64:
+        """The seating upside down (its y down), turned about the vertical so that, in the
+        plan's order, no child standing on it is carried in from the robot's side past one
+        placed before it, and a hanging child is at a side (not between robot and post, not
+        beyond it)."""
+        flipped = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]])
+        by_child = {c.child: c for c in self.plan.constraints}
+        best: tuple[tuple[int, int, int], F64] | None = None
+        for k in range(4):
+            R = _rot(2, k * math.pi / 2) @ flipped
+            conflicts = sideways = 0
+            placed: list[tuple[F64, float]] = []
+            for step in self.plan.steps:
+                c = by_child.get(step)
+                if c is None or c.parent != self.plan.root:
+                    continue
+                g = self._geometry(step)
+                p = R @ np.array(c.position_m)
+                r = float(max(np.abs(g.bbox_min_m[0]), g.bbox_max_m[0], np.abs(g.bbox_min_m[2]), g.bbox_max_m[2]))
+                if self._hangs(c):
+                    sideways += int(abs(p[1]) < abs(p[0]))
+                    continue
+                conflicts += sum(1 for q, rq in placed if q[0] < p[0] and abs(q[1] - p[1]) < r + rq + CLEARANCE_M)
+                placed.append((p, r))
+            key = (conflicts, sideways, k)
+            if best is None or key < best[0]:
+                best = (key, R)
+        assert best is not None
+        return best[1]
+
+    def _scene_part(self, name: str) -> None:
+        g = self._geometry(name)
+        self.scene.remove(name)
+        self.scene.add_box(name, self.T_world(name) if name != self.plan.root else self.T_world_root,
+                           np.array(g.bbox_min_m), np.array(g.bbox_max_m), SCENE_MARGIN_M)
+
+
+    # ------------------------------------------------------------------ helpers
+    def T_world(self, name: str) -> F64:
+        """The body frame of a part in the cell (pybullet reports its centre of mass)."""
+        pos, orn = self.p.getBasePositionAndOrientation(self.ids[name])
+        T_world_com = _T(_R_from_xyzw(orn), pos)
+        return T_world_com @ _T(np.eye(3), -self.com[name])

@@ -1,0 +1,66 @@
+"""What a plan run records: each placed part, the run, the robot's contacts."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from skills.cell import Cell, RobotState
+
+
+@dataclass
+class PartResult:
+    part: str
+    slot: str
+    joined: bool
+    position_error_mm: float
+    orientation_error_deg: float
+    fallen: bool
+    goal_rotation_deg: float = 0.0
+    note: str = ""
+
+    def record(self) -> dict[str, Any]:
+        def num(x: float) -> float | None:
+            return round(x, 3) if math.isfinite(x) else None  # JSON has no infinity: null = not placed
+
+        return {"record": "part", "part": self.part, "slot": self.slot, "joined": self.joined,
+                "position_error_mm": num(self.position_error_mm),
+                "orientation_error_deg": num(self.orientation_error_deg), "fallen": self.fallen,
+                "goal_rotation_deg": round(self.goal_rotation_deg, 1), "note": self.note}
+
+
+@dataclass
+class RunResult:
+    product: str
+    parts: list[PartResult] = field(default_factory=list)
+    trajectories: list[dict[str, Any]] = field(default_factory=list)
+    robot_contacts: dict[str, int] = field(default_factory=dict)
+    sim_time_s: float = 0.0
+
+    @property
+    def fallen(self) -> list[str]:
+        return [p.part for p in self.parts if p.fallen]
+
+
+class ContactMonitor:
+    """A cell monitor (speed scale 1) that counts control periods in which the robot touches
+    a body other than the part it holds."""
+
+    def __init__(self, cell: Cell, names: dict[int, str]):
+        self.cell = cell
+        self.names = names
+        self.held: int | None = None
+        self.counts: dict[str, int] = {}
+
+    def __call__(self, sim_time_s: float, state: RobotState) -> float:
+        touched = set()
+        for c in self.cell.p.getContactPoints(bodyA=self.cell.robot_id):
+            other = int(c[2])
+            if other == self.cell.table_id and int(c[3]) <= 0:
+                continue  # the robot's base stands on the table
+            if other != self.held and other != self.cell.robot_id and c[8] < -0.0005:
+                touched.add(self.names.get(other, str(other)))
+        for name in touched:
+            self.counts[name] = self.counts.get(name, 0) + 1
+        return 1.0
