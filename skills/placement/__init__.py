@@ -27,15 +27,22 @@ parent; when the child is at its slot and still held, the joint forms (a fixed c
 the parent at the pose where the child *is*) only if the child is within the tolerance of a
 reference slot for its type, as the study's simulator decided whether a part fell.  A child beyond it is left to
 gravity and falls.  After the last step the cell settles for :data:`SETTLE_S` and every
-child's pose is measured in the seating's frame: position error [mm] against the nearest
-reference slot of its type and orientation error [deg] as the angle between the y axes (the
-study ignores rotation about each part's own axis).  Every motion is a toppra or ruckig
+child's pose is measured in the seating's frame: position error [mm] against the slot it took
+(or the nearest of its type) and the full rotation error [deg], less only the turns its slot's
+degrees of freedom and its declared symmetries (product file) leave free.  Every part of the
+product is in the cell (the parts a plan leaves out wait in the row too) and
+:mod:`skills.placement.watch` watches them all: a waiting part moved by a step is knocked, and
+parts inside each other at the end penetrate.  Every motion is a toppra or ruckig
 trajectory of the UR10 checked by ``skills.motion.verify``; robot contacts with anything but
 the held part are counted by a monitor and reported.
 
 ``run_plan_file(path, seed, out_dir, gui)`` runs a ``kind: plan`` file and writes
-``out_dir/run.jsonl`` (one record per trajectory, per placed part, and a summary); exit code
-0 when no part fell, 1 otherwise, 2 on bad input.
+``out_dir/run.jsonl`` (one record per trajectory, per placed part, and a summary with the
+knocked and penetrating parts); exit code 0 when the plan is the whole product and no part
+fell, was knocked or penetrates another, 1 otherwise, 2 on bad input.
+
+Modules: ``geometry`` (constants, helpers), ``records``, ``scene`` (the planning scene),
+``layout`` (the cell laid out), ``motions``, ``assembly`` (steps, the run), ``watch``.
 """
 
 from __future__ import annotations
@@ -98,14 +105,16 @@ def write_log(result: RunResult, out_dir: Path) -> Path:
     lines += [json.dumps(p.record(), sort_keys=False) for p in result.parts]
     lines.append(json.dumps({"record": "summary", "product": result.product, "parts": len(result.parts),
                              "fallen": result.fallen, "trajectories": len(result.trajectories),
+                             "watched": result.watched, "knocked": result.knocked, "penetrating": result.penetrating,
                              "robot_contacts": result.robot_contacts, "sim_time_s": round(result.sim_time_s, 3)}))
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path
 
 
 def run_plan_file(path: str | Path, seed: int, out_dir: Path, gui: bool = False) -> int:
-    """Run a ``kind: plan`` file in the simulated cell: 0 when the plan is the whole product and
-    no part fell, 1 otherwise (an empty plan is not run), 2 on bad input."""
+    """Run a ``kind: plan`` file in the simulated cell: 0 when the plan is the whole product, no
+    part fell, none was knocked and none penetrates another; 1 otherwise (an empty plan is not
+    run); 2 on bad input."""
     from knowledge.plans.completeness import completeness_message
 
     try:
@@ -124,7 +133,12 @@ def run_plan_file(path: str | Path, seed: int, out_dir: Path, gui: bool = False)
     for r in result.parts:
         print(f"{r.part}: {r.position_error_mm:.1f} mm, {r.orientation_error_deg:.1f} deg"
               + (" FALLEN" if r.fallen else "") + (f" ({r.note})" if r.note else ""), file=sys.stderr)
+    for k in result.knocked:
+        print(f"{k['part']}: KNOCKED while placing {k['during']} (moved {k['moved_mm']} mm, turned {k['turned_deg']} deg)",
+              file=sys.stderr)
+    for x in result.penetrating:
+        print(f"{x['parts'][0]} and {x['parts'][1]}: PENETRATING by {x['depth_mm']} mm", file=sys.stderr)
     if incomplete:
         print(f"{path}: {incomplete}", file=sys.stderr)
         return 1
-    return 1 if result.fallen else 0
+    return 1 if result.fallen or result.knocked or result.penetrating else 0

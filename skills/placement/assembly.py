@@ -20,9 +20,12 @@ from skills.placement.geometry import (
     RELEASE_SETTLE_S,
     SETTLE_S,
     PlacementError,
+    _quat_xyzw,
+    _rot,
 )
 from skills.placement.motions import Motions
 from skills.placement.records import PartResult, RunResult
+from skills.placement.watch import depth_m, knocked, penetrations
 
 
 class Assembly(Motions):
@@ -137,7 +140,11 @@ class Assembly(Motions):
     # ------------------------------------------------------------------ the whole plan
     def run(self) -> RunResult:
         self._taken: set[str] = set()
+        waiting = [n for n in self.ids if n != self.plan.root]  # on the table or in a rack
+        self.result.watched = sorted(waiting)
         for c in self.plan.ordered_constraints():
+            waiting = [n for n in waiting if n != c.child]
+            before = {n: self.T_world(n) for n in waiting}
             try:
                 result = self.place_step(c)
             except (PlacementError, MotionError) as error:
@@ -152,6 +159,9 @@ class Assembly(Motions):
                     pass
             self.result.parts.append(result)
             self.cell.hold(RELEASE_SETTLE_S)
+            for k in knocked(before, {n: self.T_world(n) for n in waiting}, c.child):
+                self.result.knocked.append(k.as_dict())
+                waiting.remove(k.part)  # reported once
         self.cell.hold(SETTLE_S)
         # measure every placed part against the slot it took (or the nearest one)
         taken_by = {r.part: r.slot for r in self.result.parts}
@@ -172,9 +182,36 @@ class Assembly(Motions):
             r.orientation_error_deg = slot_rotation_error_deg(T_root_part, slot)
             r.fallen = (r.position_error_mm > 1000.0 * self.reference.tolerance_position_m
                         or r.orientation_error_deg > self.reference.tolerance_orientation_deg)
+        # last (it moves bodies for a query and back): parts inside each other beyond their design
+        self.result.penetrating = [x.as_dict() for x in penetrations(self.p, self.ids, self._designed_overlaps())]
         self.result.robot_contacts = dict(sorted(self.monitor.counts.items()))
         self.result.sim_time_s = self.cell.sim_time_s
         return self.result
+
+    def _designed_overlaps(self) -> dict[tuple[str, str], float]:
+        """Per joined (child, parent), sorted by name: how deep they overlap with the child
+        exactly at its slot, turned about its free axis as it was placed (see ``watch``).  The
+        child is put there for the query and put back: nothing is stepped in between."""
+        out: dict[tuple[str, str], float] = {}
+        by_child = {c.child: c for c in self.plan.constraints}
+        for r in self.result.parts:
+            c = by_child.get(r.part)
+            slot = next((s for s in self.reference.slots if s.ref_id == r.slot), None)
+            if not r.joined or c is None or slot is None or c.parent not in self.ids:
+                continue
+            T_ref = slot.matrix()
+            free = c.dof.free_rotation_axes()
+            if free:
+                T_ref = T_ref @ _T(_rot(free[0], math.radians(r.goal_rotation_deg)), (0, 0, 0))
+            T_parent = self.T_world_root if c.parent == self.plan.root else self.T_world(c.parent)
+            body = self.ids[r.part]
+            pos, orn = self.p.getBasePositionAndOrientation(body)
+            T_com = T_parent @ T_ref @ _T(np.eye(3), self.com[r.part])
+            self.p.resetBasePositionAndOrientation(body, T_com[:3, 3].tolist(), _quat_xyzw(T_com[:3, :3]))
+            key = (min(r.part, c.parent), max(r.part, c.parent))
+            out[key] = depth_m(self.p, body, self.ids[c.parent])
+            self.p.resetBasePositionAndOrientation(body, pos, orn)
+        return out
 
     def close(self) -> None:
         self.scene.close()

@@ -129,7 +129,9 @@ class Layout:
         self.racks: dict[str, int] = {}
         x = PARTS_ROW_X0
         by_child = {c.child: c for c in self.plan.constraints}
-        for step in self.plan.steps:
+        # every part of the product is in the cell: those the plan leaves out wait in the row too
+        unplaced = [q.name for q in self.plan.parts if q.name != root and q.name not in self.plan.steps]
+        for step in list(self.plan.steps) + unplaced:
             geo = self._geometry(step)
             lo, hi = np.array(geo.bbox_min_m), np.array(geo.bbox_max_m)
             noise = self.rng.uniform(-0.005, 0.005, 2)
@@ -162,7 +164,7 @@ class Layout:
             pos, orn = self.p.getBasePositionAndOrientation(body)
             half = np.array(self.p.getCollisionShapeData(body, -1)[0][3]) / 2.0
             self.scene.add_box(name, _T(_R_from_xyzw(orn), pos), -half, half, SCENE_MARGIN_M)
-        for name in [root] + list(self.plan.steps):
+        for name in [root] + list(self.plan.steps) + unplaced:
             self._scene_part(name)
 
     def _hangs(self, c: Constraint) -> bool:

@@ -37,6 +37,9 @@ class RunResult:
     trajectories: list[dict[str, Any]] = field(default_factory=list)
     robot_contacts: dict[str, int] = field(default_factory=dict)
     sim_time_s: float = 0.0
+    watched: list[str] = field(default_factory=list)  #: every part in the cell but the root
+    knocked: list[dict[str, Any]] = field(default_factory=list)  #: waiting parts a step moved (watch.Knocked)
+    penetrating: list[dict[str, Any]] = field(default_factory=list)  #: parts inside each other at the end
 
     @property
     def fallen(self) -> list[str]:

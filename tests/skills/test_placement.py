@@ -49,6 +49,7 @@ def test_assembled_with_no_fallen_part(name, tmp_path_factory):
     assert [p["part"] for p in parts if p["fallen"]] == []
     assert all(p["joined"] and p["position_error_mm"] <= 15.0 and p["orientation_error_deg"] <= 20.0 for p in parts)
     assert records[-1]["robot_contacts"] == {}
+    assert records[-1]["knocked"] == [] and records[-1]["penetrating"] == []  # the whole cell watched
     assert code == 0
 
 

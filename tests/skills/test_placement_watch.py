@@ -1,0 +1,80 @@
+"""The whole cell watched in a plan run: knocked parts, penetrating parts, left-out parts."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pybullet
+import pytest
+from pybullet_utils.bullet_client import BulletClient
+
+from skills.placement.watch import (
+    JOINED_PENETRATION_M,
+    PENETRATION_M,
+    depth_m,
+    knocked,
+    penetrations,
+)
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _T(x: float, turn_deg: float = 0.0) -> np.ndarray:
+    T = np.eye(4)
+    c, s = math.cos(math.radians(turn_deg)), math.sin(math.radians(turn_deg))
+    T[:2, :2] = [[c, -s], [s, c]]
+    T[0, 3] = x
+    return T
+
+
+def test_a_waiting_part_that_moved_or_turned_is_knocked():
+    before = {"/a": _T(0.0), "/b": _T(0.5), "/c": _T(1.0)}
+    after = {"/a": _T(0.004), "/b": _T(0.5, 15.0), "/c": _T(1.03)}
+    found = knocked(before, after, "/stool/leg2")
+    assert [(k.part, k.step) for k in found] == [("/b", "/stool/leg2"), ("/c", "/stool/leg2")]
+    assert found[0].turned_deg == pytest.approx(15.0) and found[1].moved_mm == pytest.approx(30.0)
+    assert found[1].as_dict() == {"part": "/c", "during": "/stool/leg2", "moved_mm": 30.0, "turned_deg": 0.0}
+
+
+def test_penetration_is_measured_between_parts_even_when_they_do_not_collide():
+    p = BulletClient(connection_mode=pybullet.DIRECT)
+    try:
+        box = p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[0.05, 0.05, 0.05])
+        ids = {"/a": p.createMultiBody(1.0, box, -1, [0, 0, 0]), "/b": p.createMultiBody(1.0, box, -1, [0.095, 0, 0]),
+               "/c": p.createMultiBody(1.0, box, -1, [0.5, 0, 0])}
+        p.setCollisionFilterPair(ids["/a"], ids["/b"], -1, -1, 0)  # as a child and its parent while joining
+        assert depth_m(p, ids["/a"], ids["/b"]) == pytest.approx(0.005, abs=1e-4)
+        assert depth_m(p, ids["/a"], ids["/c"]) == 0.0
+        [found] = penetrations(p, ids)
+        assert (found.a, found.b) == ("/a", "/b") and found.depth_mm == pytest.approx(5.0, abs=0.1)
+        # a joined pair may overlap as much as at its slot, plus JOINED_PENETRATION_M
+        assert PENETRATION_M < 0.005
+        assert penetrations(p, ids, {("/a", "/b"): 0.005 - JOINED_PENETRATION_M + 1e-4}) == []
+        assert penetrations(p, ids, {("/a", "/b"): 0.005 - JOINED_PENETRATION_M - 1e-3}) == [found]
+    finally:
+        p.disconnect()
+
+
+def test_a_left_out_part_waits_in_the_cell_and_the_run_exits_1(tmp_path):
+    def cobot(*args: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([sys.executable, "-m", "trees.cli", *args], cwd=REPO, capture_output=True, text=True,
+                              timeout=300)
+
+    plan = tmp_path / "stool.yaml"
+    assert cobot("plan", "transfer", "recipes/chair.yaml", "--to", "stool", "--out", str(plan)).returncode == 0
+    for leg, xyz in (("/stool/leg1", ("0", "0", "0.09")), ("/stool/leg2", ("-0.078", "0", "-0.045"))):
+        assert cobot("plan", "edit", str(plan), "adjust", leg, "--position", *xyz).returncode == 0
+    assert cobot("plan", "edit", str(plan), "delete", "/stool/leg3").returncode == 0
+    done = cobot("run", str(plan), "--seed", "0", "--out", str(tmp_path / "run"))
+    records = [json.loads(line) for line in (tmp_path / "run" / "run.jsonl").read_text().splitlines()]
+    parts = [r for r in records if r["record"] == "part"]
+    assert [p["part"] for p in parts] == ["/stool/leg1", "/stool/leg2"] and not any(p["fallen"] for p in parts)
+    assert records[-1]["knocked"] == [] and records[-1]["penetrating"] == []
+    assert records[-1]["watched"] == ["/stool/leg1", "/stool/leg2", "/stool/leg3"]  # the left-out leg too
+    assert done.returncode == 1
+    assert "the plan is incomplete: 1 leg of the stool have no constraint (2 of 3 parts placed)" in done.stderr
