@@ -18,57 +18,70 @@ parts:
 constraints:
 - child: /chair/back
   parent: /chair/seating
-  symbol: C2
-  position_m: [0.00073, -0.00085, 0.12016]
-  quaternion_wxyz: [0.99995, 0.00126, -0.00492, -0.00834]
+  symbol: C1
+  position_m: [0.00771, 0.0037, 0.12065]
+  quaternion_wxyz: [0.99942, 0.00848, 0.00626, 0.0323]
   dof:
     translation_m: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     rotation_rpy_rad: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 - child: /chair/leg1
   parent: /chair/seating
-  symbol: C3
-  position_m: [-0.11699, 0.00131, 0.11524]
-  quaternion_wxyz: [0.00329, 0.9999, -0.00288, -0.01338]
+  symbol: C2
+  position_m: [-0.11324, 0.00452, 0.11547]
+  quaternion_wxyz: [0.00336, 0.9992, 0.01741, 0.03576]
   dof:
     translation_m: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     rotation_rpy_rad: [0.0, 0.0, -3.1416, 3.1416, 0.0, 0.0]
 - child: /chair/leg2
   parent: /chair/seating
-  symbol: C4
-  position_m: [-0.11614, 0.00023, -0.11425]
-  quaternion_wxyz: [0.00046, -0.99976, -0.00381, 0.02177]
+  symbol: C3
+  position_m: [-0.11699, -0.00118, -0.11182]
+  quaternion_wxyz: [0.0262, -0.99761, -0.01277, 0.06268]
   dof:
     translation_m: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     rotation_rpy_rad: [0.0, 0.0, -3.1416, 3.1416, 0.0, 0.0]
 - child: /chair/leg3
   parent: /chair/seating
-  symbol: C6
-  position_m: [0.11384, -5.0e-05, -0.11513]
-  quaternion_wxyz: [0.00036, -0.99914, 0.00645, -0.0409]
+  symbol: C5
+  position_m: [0.1177, 0.00107, 0.11678]
+  quaternion_wxyz: [0.02643, 0.99963, 0.00417, -0.00548]
   dof:
     translation_m: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     rotation_rpy_rad: [0.0, 0.0, -3.1416, 3.1416, 0.0, 0.0]
 - child: /chair/leg4
   parent: /chair/seating
-  symbol: C5
-  position_m: [0.11422, -0.00254, 0.1153]
-  quaternion_wxyz: [0.00189, -0.99941, 0.00309, -0.03428]
+  symbol: C4
+  position_m: [0.10954, -0.00639, -0.11185]
+  quaternion_wxyz: [0.00494, -0.9998, -0.00988, 0.01658]
   dof:
     translation_m: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     rotation_rpy_rad: [0.0, 0.0, -3.1416, 3.1416, 0.0, 0.0]
-steps: [/chair/leg1, /chair/leg2, /chair/leg3, /chair/leg4, /chair/back]
+steps: [/chair/leg1, /chair/leg4, /chair/leg2, /chair/leg3, /chair/back]
 provenance:
-- learned from 3 synthetic chair demonstrations (seed 0; CRF detection, k-means symbols) by the precedence learner
+- learned from 3 human synthetic chair demonstrations (seed 0; CRF detection, k-means symbols) by the precedence
+  learner
 edits:
+- op: adjust
+  child: /chair/leg1
+  position_m: [-0.11324, 0.00452, 0.11547]
+  quaternion_wxyz: [0.00336, 0.9992, 0.01741, 0.03576]
 - op: dof
   child: /chair/leg1
   rotation_rpy_rad: [0.0, 0.0, -3.1416, 3.1416, 0.0, 0.0]
 - op: dof
   child: /chair/leg2
   rotation_rpy_rad: [0.0, 0.0, -3.1416, 3.1416, 0.0, 0.0]
+- op: adjust
+  child: /chair/leg3
+  position_m: [0.1177, 0.00107, 0.11678]
+  quaternion_wxyz: [0.02643, 0.99963, 0.00417, -0.00548]
 - op: dof
   child: /chair/leg3
   rotation_rpy_rad: [0.0, 0.0, -3.1416, 3.1416, 0.0, 0.0]
+- op: adjust
+  child: /chair/leg4
+  position_m: [0.10954, -0.00639, -0.11185]
+  quaternion_wxyz: [0.00494, -0.9998, -0.00988, 0.01658]
 - op: dof
   child: /chair/leg4
   rotation_rpy_rad: [0.0, 0.0, -3.1416, 3.1416, 0.0, 0.0]

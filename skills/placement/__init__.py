@@ -87,10 +87,10 @@ __all__ = [
 
 
 def execute_plan(plan: Plan, seed: int = 0, gui: bool = False, reference: Reference | None = None,
-                 use_meshes: bool = True) -> RunResult:
+                 use_meshes: bool = True, reorder: bool = True) -> RunResult:
     """Assemble ``plan``'s product in a new cell and measure each part (see the module docstring)."""
     ref = reference if reference is not None else plan_reference(plan)
-    assembly = Assembly(plan, ref, np.random.default_rng(seed), gui=gui, use_meshes=use_meshes)
+    assembly = Assembly(plan, ref, np.random.default_rng(seed), gui=gui, use_meshes=use_meshes, reorder=reorder)
     try:
         return assembly.run()
     finally:
@@ -101,7 +101,8 @@ def write_log(result: RunResult, out_dir: Path) -> Path:
     """``out_dir/run.jsonl``: trajectories, parts, and a summary, one JSON object a line."""
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / "run.jsonl"
-    lines = [json.dumps(t, sort_keys=False) for t in result.trajectories]
+    lines = [json.dumps(result.reordered, sort_keys=False)] if result.reordered else []
+    lines += [json.dumps(t, sort_keys=False) for t in result.trajectories]
     lines += [json.dumps(p.record(), sort_keys=False) for p in result.parts]
     lines.append(json.dumps({"record": "summary", "product": result.product, "parts": len(result.parts),
                              "fallen": result.fallen, "trajectories": len(result.trajectories),
@@ -133,6 +134,8 @@ def run_plan_file(path: str | Path, seed: int, out_dir: Path, gui: bool = False)
     for r in result.parts:
         print(f"{r.part}: {r.position_error_mm:.1f} mm, {r.orientation_error_deg:.1f} deg"
               + (" FALLEN" if r.fallen else "") + (f" ({r.note})" if r.note else ""), file=sys.stderr)
+    if result.reordered:
+        print(f"{path}: steps reordered to {', '.join(result.reordered['to'])}: {result.reordered['why']}", file=sys.stderr)
     for k in result.knocked:
         print(f"{k['part']}: KNOCKED while placing {k['during']} (moved {k['moved_mm']} mm, turned {k['turned_deg']} deg)",
               file=sys.stderr)

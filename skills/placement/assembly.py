@@ -142,6 +142,7 @@ class Assembly(Motions):
         self._taken: set[str] = set()
         waiting = [n for n in self.ids if n != self.plan.root]  # on the table or in a rack
         self.result.watched = sorted(waiting)
+        self.result.reordered = self.reordered
         for c in self.plan.ordered_constraints():
             waiting = [n for n in waiting if n != c.child]
             before = {n: self.T_world(n) for n in waiting}

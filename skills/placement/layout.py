@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pybullet
@@ -44,8 +46,9 @@ class Layout:
     parts in a row or a rack, and their boxes in the planning scene."""
 
     def __init__(self, plan: Plan, reference: Reference, rng: np.random.Generator, gui: bool = False,
-                 use_meshes: bool = True):
+                 use_meshes: bool = True, reorder: bool = True):
         self.plan = plan
+        self.may_reorder = reorder
         self.reference = reference
         self.rng = rng
         self.cell = Cell(_NoModel(), rng, gui=gui)
@@ -176,31 +179,81 @@ class Layout:
         """The seating upside down (its y down), turned about the vertical so that, in the
         plan's order, no child standing on it is carried in from the robot's side past one
         placed before it, and a hanging child is at a side (not between robot and post, not
-        beyond it)."""
+        beyond it).  When every turn leaves such a conflict, the steps are reordered (see
+        :meth:`_reorder`) and ``self.reordered`` says how and why."""
         flipped = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]])
-        by_child = {c.child: c for c in self.plan.constraints}
-        best: tuple[tuple[int, int, int], F64] | None = None
-        for k in range(4):
-            R = _rot(2, k * math.pi / 2) @ flipped
-            conflicts = sideways = 0
-            placed: list[tuple[F64, float]] = []
-            for step in self.plan.steps:
-                c = by_child.get(step)
-                if c is None or c.parent != self.plan.root:
-                    continue
-                g = self._geometry(step)
-                p = R @ np.array(c.position_m)
-                r = float(max(np.abs(g.bbox_min_m[0]), g.bbox_max_m[0], np.abs(g.bbox_min_m[2]), g.bbox_max_m[2]))
-                if self._hangs(c):
-                    sideways += int(abs(p[1]) < abs(p[0]))
-                    continue
-                conflicts += sum(1 for q, rq in placed if q[0] < p[0] and abs(q[1] - p[1]) < r + rq + CLEARANCE_M)
-                placed.append((p, r))
-            key = (conflicts, sideways, k)
-            if best is None or key < best[0]:
-                best = (key, R)
-        assert best is not None
+        turns = [_rot(2, k * math.pi / 2) @ flipped for k in range(4)]
+        keyed = [((self._conflicts(R, self.plan.steps), self._sideways(R), k), R) for k, R in enumerate(turns)]
+        best = min(keyed, key=lambda x: x[0])
+        self.reordered: dict[str, Any] | None = None
+        if best[0][0] == 0 or not self.may_reorder:
+            return best[1]
+        # no turn carries the plan's order out: the order that needs no carrying past a placed
+        # part, within the plan's precedences, for each turn; the least change from the plan wins
+        options = []
+        for k, R in enumerate(turns):
+            order = self._reorder(R)
+            moved = sum(abs(i - self.plan.steps.index(s)) for i, s in enumerate(order))
+            options.append(((self._conflicts(R, order), self._sideways(R), moved, k), R, order))
+        key, R, order = min(options, key=lambda x: x[0])
+        if key[0] < best[0][0]:
+            self.reordered = {"record": "reordered", "from": list(self.plan.steps), "to": list(order),
+                              "why": (f"in the plan's order a part would be carried in past one placed before it "
+                                      f"({best[0][0]} time(s) at the best turn of the seating); reordered far parts "
+                                      "first within the plan's precedences (a parent before its child)")}
+            self.plan = self.plan.with_(steps=tuple(order))
+            return R
         return best[1]
+
+    def _footprints(self, R: F64) -> dict[str, tuple[F64, float, bool]]:
+        """Per child of the root: its slot in the cell's axes (turned by ``R``), its radius, hangs."""
+        out = {}
+        for c in self.plan.constraints:
+            if c.parent != self.plan.root:
+                continue
+            g = self._geometry(c.child)
+            r = float(max(np.abs(g.bbox_min_m[0]), g.bbox_max_m[0], np.abs(g.bbox_min_m[2]), g.bbox_max_m[2]))
+            out[c.child] = (R @ np.array(c.position_m), r, self._hangs(c))
+        return out
+
+    def _blocks(self, a: tuple[F64, float, bool], b: tuple[F64, float, bool]) -> bool:
+        """Placed before ``b``, ``a`` stands in ``b``'s way in from the robot's side."""
+        (p, rp, hp), (q, rq, hq) = a, b
+        return not hp and not hq and bool(p[0] < q[0]) and abs(p[1] - q[1]) < rp + rq + CLEARANCE_M
+
+    def _conflicts(self, R: F64, steps: Sequence[str]) -> int:
+        feet = self._footprints(R)
+        placed: list[tuple[F64, float, bool]] = []
+        conflicts = 0
+        for step in steps:
+            if step not in feet:
+                continue
+            conflicts += sum(1 for a in placed if self._blocks(a, feet[step]))
+            placed.append(feet[step])
+        return conflicts
+
+    def _sideways(self, R: F64) -> int:
+        return sum(1 for p, _, hangs in self._footprints(R).values() if hangs and abs(p[1]) < abs(p[0]))
+
+    def _reorder(self, R: F64) -> list[str]:
+        """A topological re-sort of the steps: a parent before its child (the plan's precedence)
+        and a part before any part it would stand in the way of; among the steps free to go
+        next, the earliest in the plan's order."""
+        feet = self._footprints(R)
+        parent = {c.child: c.parent for c in self.plan.constraints}
+        left = list(self.plan.steps)
+        done: set[str] = set()
+        order: list[str] = []
+        while left:
+            def free(s: str) -> bool:
+                if parent.get(s, self.plan.root) != self.plan.root and parent[s] not in done:
+                    return False
+                return not any(o != s and o in feet and s in feet and self._blocks(feet[s], feet[o]) for o in left)
+            pick = next((s for s in left if free(s)), left[0])
+            order.append(pick)
+            done.add(pick)
+            left.remove(pick)
+        return order
 
     def _scene_part(self, name: str) -> None:
         g = self._geometry(name)

@@ -37,6 +37,7 @@ class RunResult:
     trajectories: list[dict[str, Any]] = field(default_factory=list)
     robot_contacts: dict[str, int] = field(default_factory=dict)
     sim_time_s: float = 0.0
+    reordered: dict[str, Any] | None = None  #: the steps' new order and why (None: the plan's order)
     watched: list[str] = field(default_factory=list)  #: every part in the cell but the root
     knocked: list[dict[str, Any]] = field(default_factory=list)  #: waiting parts a step moved (watch.Knocked)
     penetrating: list[dict[str, Any]] = field(default_factory=list)  #: parts inside each other at the end

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import subprocess
@@ -78,3 +79,40 @@ def test_a_left_out_part_waits_in_the_cell_and_the_run_exits_1(tmp_path):
     assert records[-1]["watched"] == ["/stool/leg1", "/stool/leg2", "/stool/leg3"]  # the left-out leg too
     assert done.returncode == 1
     assert "the plan is incomplete: 1 leg of the stool have no constraint (2 of 3 parts placed)" in done.stderr
+
+
+def test_an_order_the_cell_cannot_carry_out_is_resorted_within_the_precedences():
+    from knowledge.demonstrations.productfile import resolve_product
+    from knowledge.plans import Constraint, Dof, Part, Plan
+    from knowledge.plans.reference import reference_of
+    from skills.placement.layout import Layout
+
+    free_y = Dof(rotation_rpy_rad=(0.0, 0.0, -math.pi, math.pi, 0.0, 0.0))
+    corners = {"/chair/leg1": (0.11, -0.11), "/chair/leg2": (-0.11, 0.11), "/chair/leg3": (-0.11, -0.11),
+               "/chair/leg4": (0.11, 0.11)}
+    cons = [Constraint(n, "/chair/seating", (x, 0.0, z), (0.0, 1.0, 0.0, 0.0), free_y) for n, (x, z) in corners.items()]
+    # the back on a leg (not the root): it must stay after that leg whatever else moves
+    cons.append(Constraint("/chair/back", "/chair/leg3", (0.0, 0.1, 0.0), (1.0, 0.0, 0.0, 0.0)))
+    parts = (Part("/chair/seating", "seating"),) + tuple(Part(n, "leg") for n in sorted(corners)) + (
+        Part("/chair/back", "back"),)
+    layout = Layout.__new__(Layout)  # the ordering logic only: no cell
+    layout.reference = reference_of(resolve_product("chair"))
+    layout.geometry = {g.name: g for g in layout.reference.parts}
+    flipped = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]])
+    turns = [np.array([[math.cos(k * math.pi / 2), -math.sin(k * math.pi / 2), 0.0],
+                       [math.sin(k * math.pi / 2), math.cos(k * math.pi / 2), 0.0], [0.0, 0.0, 1.0]]) @ flipped
+             for k in range(4)]
+    blocked = 0
+    for steps in itertools.permutations(sorted(corners) + ["/chair/back"]):
+        if steps.index("/chair/leg3") > steps.index("/chair/back"):
+            continue  # not a valid plan: the back's parent must come first
+        layout.plan = Plan("chair", "/chair/seating", parts, tuple(sorted(cons, key=lambda c: c.child)), steps)
+        blocked += min(layout._conflicts(R, steps) for R in turns) > 0  # no turn of the seating carries it out
+        for R in turns:
+            order = layout._reorder(R)
+            assert sorted(order) == sorted(steps)
+            assert layout._conflicts(R, order) == 0  # nothing carried in past a part placed before it
+            assert order.index("/chair/leg3") < order.index("/chair/back")  # the plan's precedence holds
+            if layout._conflicts(R, steps) == 0:
+                assert order == list(steps)  # a feasible order is kept
+    assert blocked > 0

@@ -24,7 +24,13 @@ def test_cobot_run_plan(name, tmp_path):
                           cwd=REPO, capture_output=True, text=True, timeout=300)
     records = [json.loads(line) for line in (tmp_path / "run.jsonl").read_text().splitlines()]
     parts = [r for r in records if r["record"] == "part"]
-    assert [p["part"] for p in parts] == list(read_plan(recipe).steps)
+    steps = list(read_plan(recipe).steps)
+    reordered = [r for r in records if r["record"] == "reordered"]
+    if reordered:  # the cell could not carry the plan's order out: the run says so first, and why
+        assert records[0] is reordered[0] and reordered[0]["from"] == steps and sorted(reordered[0]["to"]) == sorted(steps)
+        assert "carried in past" in reordered[0]["why"]
+        steps = reordered[0]["to"]
+    assert [p["part"] for p in parts] == steps
     assert all({"part", "position_error_mm", "orientation_error_deg", "fallen"} <= set(p) for p in parts)
     assert any(r["record"] == "trajectory" for r in records)
     assert [p["part"] for p in parts if p["fallen"]] == [], done.stderr[-2000:]

@@ -112,6 +112,17 @@ def register(subparsers: Any) -> None:
     o.add_argument("edits", metavar="EDITS", help="an edit list (kind: plan-edits), e.g. one --log wrote")
     edit.set_defaults(func=run_edit)
 
+    co = sub.add_parser("correct", help="correct a plan as a simulated person at the editor would",
+                        description=("The simulated user of docs/plans.md: looks at the plan against the product's "
+                                     "reference, drags each wrong part with a visual error until it looks right, "
+                                     "creates missing constraints, sets the degrees of freedom, puts the back last. "
+                                     "Deterministic for a seed; writes the corrected plan and, with --log, the edit list."))
+    co.add_argument("plan", metavar="PLAN", help="the plan file (kind: plan) to correct")
+    co.add_argument("--out", required=True, metavar="PLAN", help="the corrected plan file to write")
+    co.add_argument("--seed", type=seed, default=0, help="seed of the person's visual errors (default 0)")
+    co.add_argument("--log", metavar="EDITS", help="also write the edits made (kind: plan-edits) to this file")
+    co.set_defaults(func=run_correct)
+
     tr = sub.add_parser("transfer", help="transfer a plan to a similar product")
     tr.add_argument("plan", metavar="PLAN", help="the plan file to transfer")
     tr.add_argument("--to", required=True, metavar="PRODUCT",
@@ -211,6 +222,24 @@ def run_edit(args: argparse.Namespace) -> int:
 
         previous = read_edits(args.log)[1] if Path(args.log).exists() else []
         write_edits(args.log, [e.edit for e in previous] + [edit_from_dict(e) for e in applied], plan.product)
+    return 0
+
+
+def run_correct(args: argparse.Namespace) -> int:
+    expect_kind(args.plan, "plan", "cobot plan correct")
+    import numpy as np
+
+    from knowledge.plans.corrector import simulated_user
+
+    _logging()
+    plan = read_plan(args.plan)
+    session = simulated_user(plan, plan_reference(plan), np.random.default_rng(args.seed))
+    new = session.apply(plan)
+    write_plan(args.out, new)
+    if args.log:
+        write_edits(args.log, list(session.edits), plan.product,
+                    [f"made by cobot plan correct {Path(args.plan).name} --seed {args.seed} (the simulated user)"])
+    print(f"wrote {args.out}: {len(session.edits)} edits, {session.clicks} clicks, {session.drags} drags", file=sys.stderr)
     return 0
 
 
