@@ -68,3 +68,26 @@ def test_the_transferred_stool_assembles(tmp_path):
     assert sorted(parts) == ["/stool/leg1", "/stool/leg2", "/stool/leg3"]
     assert all(p["joined"] and not p["fallen"] and p["position_error_mm"] < 5.0 for p in parts.values()), parts
     assert done.returncode == 0, done.stderr[-2000:]
+
+
+def test_plan_correct_is_the_simulated_user_and_its_edits_replay(tmp_path):
+    from knowledge.plans import match_slots, plan_reference
+
+    off = tmp_path / "off.yaml"
+    assert cobot("plan", "edit", "recipes/chair.yaml", "--out", str(off), "adjust", "/chair/leg1",
+                 "--position", "0.05", "0.0", "0.05").returncode == 0
+    runs = []
+    for name in ("a", "b"):
+        done = cobot("plan", "correct", str(off), "--seed", "3", "--out", str(tmp_path / f"{name}.yaml"),
+                     "--log", str(tmp_path / f"{name}-edits.yaml"))
+        assert done.returncode == 0, done.stderr
+        runs.append(((tmp_path / f"{name}.yaml").read_text(), (tmp_path / f"{name}-edits.yaml").read_text()))
+    assert runs[0] == runs[1]  # the same seed, the same person
+    assert "clicks" in done.stderr
+    replayed = tmp_path / "replayed.yaml"
+    assert cobot("plan", "edit", str(off), "--out", str(replayed), "replay", str(tmp_path / "a-edits.yaml")).returncode == 0
+    assert replayed.read_text() == runs[0][0]
+    corrected = read_plan(tmp_path / "a.yaml")
+    leg1 = next(m for m in match_slots(corrected, plan_reference(corrected)) if m.child == "/chair/leg1")
+    assert leg1.position_error_m < 0.015  # dragged back to where it looks right (not onto the value)
+    assert corrected.constraint("/chair/leg1").position_m != read_plan(REPO / "recipes" / "chair.yaml").constraint("/chair/leg1").position_m
