@@ -158,3 +158,11 @@ def test_every_builtin_product_has_a_reference():
     for name in builtin_products():
         ref = load_reference(name)
         assert ref.product == name and ref.slots and ref.tolerance_position_m > 0
+
+
+def test_cobot_validate_checks_product_files(tmp_path):
+    from trees.cli.validate import check_file
+
+    assert check_file(str(_write(tmp_path, GOOD))) == []
+    [d] = check_file(str(_write(tmp_path, GOOD.replace("child_type: leg, position_m: [0.25", "child_type: lgs, position_m: [0.25"))))
+    assert (d.code, d.line) == ("PRD010", 11) and "did you mean 'leg'?" in d.message

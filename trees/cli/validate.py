@@ -22,6 +22,7 @@ LOADERS: dict[str, str] = {
     "plan": "knowledge.plans.plan:read_plan",
     "plan-edits": "knowledge.plans.edits:read_edits",
     "symbols": "knowledge.demonstrations.symbols:read_symbols",
+    "product": "knowledge.demonstrations.productfile:read_product",
 }
 
 
