@@ -8,7 +8,7 @@ simulated cell (seed 0) twice: in the plan's order as it is, and with the automa
 order be carried out).  A run *assembles* when the plan is complete and no part fell, was
 knocked or penetrates another (``cobot run`` exit 0).  Prints one line per seed and the counts.
 
-    .venv/bin/python tools/bench_plan_runs.py [--seeds 20] [--demos 3]
+    .venv/bin/python tools/bench_plan_runs.py [--seeds 20] [--demos 3] [--first 0]
 """
 
 from __future__ import annotations
@@ -40,12 +40,13 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seeds", type=int, default=20)
     ap.add_argument("--demos", type=int, default=3)
+    ap.add_argument("--first", type=int, default=0, help="the first seed (to split a long run in parts)")
     args = ap.parse_args()
     chair = load_reference("chair")
     counts = {"as is": 0, "reordered": 0}
     changed = 0
     start = time.process_time()
-    for seed in range(args.seeds):
+    for seed in range(args.first, args.first + args.seeds):
         learned = learn_from_synthetic("chair", args.demos, seed)
         plan = simulated_user(learned.plan, chair, np.random.default_rng(1000 + seed)).apply(learned.plan)
         incomplete = completeness_message(plan, chair)
