@@ -45,7 +45,7 @@ class Product:
     parts: tuple[str, ...]  # all part names, root first
     part_types: tuple[str, ...]
     slots: tuple[Slot, ...]
-    source: str  # the constraints file read, or "built-in"
+    source: str  # the file its slots were read from (the product file or the study's constraints file)
 
 
 # ----------------------------------------------------------------------------- products

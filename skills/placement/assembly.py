@@ -140,12 +140,14 @@ class Assembly(Motions):
     # ------------------------------------------------------------------ the whole plan
     def run(self) -> RunResult:
         self._taken: set[str] = set()
-        waiting = [n for n in self.ids if n != self.plan.root]  # on the table or in a rack
-        self.result.watched = sorted(waiting)
+        # every part but the root, from start to end: waiting on the table or in a rack, or
+        # already placed; not the one being placed, nor one already reported (knocked, fallen)
+        watched = [n for n in self.ids if n != self.plan.root]
+        self.result.watched = sorted(watched)
         self.result.reordered = self.reordered
         for c in self.plan.ordered_constraints():
-            waiting = [n for n in waiting if n != c.child]
-            before = {n: self.T_world(n) for n in waiting}
+            others = [n for n in watched if n != c.child]
+            before = {n: self.T_world(n) for n in others}
             try:
                 result = self.place_step(c)
             except (PlacementError, MotionError) as error:
@@ -160,9 +162,11 @@ class Assembly(Motions):
                     pass
             self.result.parts.append(result)
             self.cell.hold(RELEASE_SETTLE_S)
-            for k in knocked(before, {n: self.T_world(n) for n in waiting}, c.child):
+            for k in knocked(before, {n: self.T_world(n) for n in others}, c.child):
                 self.result.knocked.append(k.as_dict())
-                waiting.remove(k.part)  # reported once
+                watched.remove(k.part)  # reported once
+            if result.fallen or not result.joined:
+                watched = [n for n in watched if n != c.child]  # reported as fallen; it may still roll
         self.cell.hold(SETTLE_S)
         # measure every placed part against the slot it took (or the nearest one)
         taken_by = {r.part: r.slot for r in self.result.parts}

@@ -1,10 +1,10 @@
 """Watching the whole cell during a plan run: parts knocked out of place, parts penetrating.
 
 A run counts as an assembly only when every placed part is in its slot (measured by the
-assembly) **and** nothing else was disturbed: every part that waits on the table or in its
-rack (including the parts a plan leaves out) is watched before and after each step, and one
-that moved by more than :data:`KNOCK_POSITION_M` or turned by more than
-:data:`KNOCK_ROTATION_DEG` was knocked by that step.  At the end, every pair of parts is checked
+assembly) **and** nothing else was disturbed: every part but the root (waiting on the table or
+in its rack, including the parts a plan leaves out, or already placed) is watched before and
+after each step but its own, and one that moved by more than :data:`KNOCK_POSITION_M` or
+turned by more than :data:`KNOCK_ROTATION_DEG` was knocked by that step.  At the end, every pair of parts is checked
 for penetration with pybullet's closest points (which ignore the collision filter that lets a
 child pass through its parent while joining): a depth beyond :data:`PENETRATION_M` means two
 parts are inside each other, which no real assembly can be.  A joined child and its parent
