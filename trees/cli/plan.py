@@ -1,9 +1,11 @@
-"""``cobot plan learn|edit|transfer|show``: assembly plans from demonstrations, corrected and transferred.
+"""``cobot plan learn|edit|correct|transfer|show``: assembly plans from demonstrations, corrected and transferred.
 
 ``learn`` learns a plan from a symbols file (``kind: symbols``) or from synthetic
 demonstrations; ``edit`` applies one typed edit (create, delete, adjust, dof, reassign,
 reorder) or replays an edit list, logging what it did (``--log`` appends to an edit list);
-``transfer`` maps a plan onto a similar product and reports what could not be transferred;
+``correct`` corrects a plan as the simulated user does (``knowledge.plans.corrector``);
+``transfer`` maps a plan onto a similar product (built in or a product file) and reports what
+could not be transferred and which geometry needs the user;
 ``show`` prints a plan (``--json``) and, with ``--reference``, its errors against the study's
 reference.  Bad input exits 2 with ``FILE:LINE:COL: CODE: message``.
 """
@@ -227,6 +229,9 @@ def run_edit(args: argparse.Namespace) -> int:
 
 def run_correct(args: argparse.Namespace) -> int:
     expect_kind(args.plan, "plan", "cobot plan correct")
+    for option, target in (("--out", args.out), ("--log", args.log)):
+        if target and Path(target).is_dir():
+            raise UsageError([Diagnostic(option, 0, 0, "bad-value", f"{target} is a folder; give a file name")])
     import numpy as np
 
     from knowledge.plans.corrector import simulated_user
