@@ -40,6 +40,8 @@ TOP_GRASP_DEPTH_M = 0.045
 #: The back is held at its side edge, this far from its seat end [m], the TCP this far inside the edge [m].
 SIDE_GRASP_FROM_END_M = 0.10
 SIDE_GRASP_DEPTH_M = 0.045
+#: The ray that finds the back's edge starts this far outside its box [m].
+RAY_START_M = 0.05
 #: Horizontal clearance of a carried part from its parent's outline before it moves in [m].
 CLEARANCE_M = 0.03
 #: Sim time to settle after each release and at the end [s].

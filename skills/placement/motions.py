@@ -24,6 +24,7 @@ from skills.placement.geometry import (
     LINE_STEP_M,
     MAX_JOINT_STEP_RAD,
     NEAR_XY,
+    RAY_START_M,
     SAFE_HEIGHT_M,
     SIDE_GRASP_DEPTH_M,
     SIDE_GRASP_FROM_END_M,
@@ -229,7 +230,8 @@ class Motions(Layout):
             centre = (lo + hi) / 2.0
             centre[1] = lo[1] + SIDE_GRASP_FROM_END_M
             outside = centre.copy()
-            outside[across] = sign * (float(max(-lo[across], hi[across])) + 0.3)
+            # from just outside its box (farther out, the ray can meet the fixture or another part first)
+            outside[across] = sign * (float(max(-lo[across], hi[across])) + RAY_START_M)
             start, end = T[:3, :3] @ outside + T[:3, 3], T[:3, :3] @ centre + T[:3, 3]
             hit = self.p.rayTest(start.tolist(), end.tolist())[0]
             if int(hit[0]) != self.ids[part]:
