@@ -1,9 +1,11 @@
-"""``cobot plan learn|edit|transfer|show``: assembly plans from demonstrations, corrected and transferred.
+"""``cobot plan learn|edit|correct|transfer|show``: assembly plans from demonstrations, corrected and transferred.
 
 ``learn`` learns a plan from a symbols file (``kind: symbols``) or from synthetic
 demonstrations; ``edit`` applies one typed edit (create, delete, adjust, dof, reassign,
 reorder) or replays an edit list, logging what it did (``--log`` appends to an edit list);
-``transfer`` maps a plan onto a similar product and reports what could not be transferred;
+``correct`` corrects a plan as the simulated user does (``knowledge.plans.corrector``);
+``transfer`` maps a plan onto a similar product (built in or a product file) and reports what
+could not be transferred and which geometry needs the user;
 ``show`` prints a plan (``--json``) and, with ``--reference``, its errors against the study's
 reference.  Bad input exits 2 with ``FILE:LINE:COL: CODE: message``.
 """
@@ -18,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from knowledge.demonstrations import read_symbols
-from knowledge.errors import Diagnostic, UsageError
+from knowledge.errors import Diagnostic, InputError, UsageError
 from knowledge.plans import (
     LEARNERS,
     OPS,
@@ -42,6 +44,7 @@ from knowledge.plans import (
     write_plan,
 )
 from knowledge.plans.plan import normalised
+from knowledge.plans.reference import plan_reference
 from trees.cli._common import (
     expect_kind,
     finite_float,
@@ -65,8 +68,8 @@ def register(subparsers: Any) -> None:
     learn = sub.add_parser("learn", help="learn a plan from symbols or synthetic demonstrations")
     src = learn.add_mutually_exclusive_group(required=True)
     src.add_argument("--symbols", metavar="FILE", help="a kind: symbols file")
-    src.add_argument("--synthetic", metavar="PRODUCT", choices=("chair", "bench"),
-                     help="generate, detect and cluster synthetic demonstrations of this product")
+    src.add_argument("--synthetic", metavar="PRODUCT", choices=("bench", "chair", "stool"),
+                     help="generate, detect and cluster synthetic demonstrations of this product (bench, chair, stool)")
     learn.add_argument("--product", help="product name (with --symbols; default: from the part names)")
     learn.add_argument("--root", help="the part on the fixture (with --symbols; default /PRODUCT/seating)")
     learn.add_argument("--demos", type=positive_int, default=3, help="synthetic demonstrations (default 3)")
@@ -111,10 +114,22 @@ def register(subparsers: Any) -> None:
     o.add_argument("edits", metavar="EDITS", help="an edit list (kind: plan-edits), e.g. one --log wrote")
     edit.set_defaults(func=run_edit)
 
+    co = sub.add_parser("correct", help="correct a plan as a simulated person at the editor would",
+                        description=("The simulated user of docs/plans.md: looks at the plan against the product's "
+                                     "reference, drags each wrong part with a visual error until it looks right, "
+                                     "creates missing constraints, sets the degrees of freedom, puts the back last. "
+                                     "Deterministic for a seed; writes the corrected plan and, with --log, the edit list."))
+    co.add_argument("plan", metavar="PLAN", help="the plan file (kind: plan) to correct")
+    co.add_argument("--out", required=True, metavar="PLAN", help="the corrected plan file to write")
+    co.add_argument("--seed", type=seed, default=0, help="seed of the person's visual errors (default 0)")
+    co.add_argument("--log", metavar="EDITS", help="also write the edits made (kind: plan-edits) to this file")
+    co.set_defaults(func=run_correct)
+
     tr = sub.add_parser("transfer", help="transfer a plan to a similar product")
     tr.add_argument("plan", metavar="PLAN", help="the plan file to transfer")
-    tr.add_argument("--to", required=True, metavar="PRODUCT", choices=("chair", "bench"),
-                    help="the product to transfer to: chair or bench")
+    tr.add_argument("--to", required=True, metavar="PRODUCT",
+                    help="the product to transfer to: a built-in product (chair, bench, stool, toolbox) or a "
+                         "product file (kind: product)")
     tr.add_argument("--map", action="append", default=[], metavar="SRC=DST",
                     help="a part correspondence (repeatable; DST empty drops SRC); default: same type and number")
     tr.add_argument("--out", required=True, metavar="PLAN", help="the transferred plan file to write")
@@ -212,19 +227,50 @@ def run_edit(args: argparse.Namespace) -> int:
     return 0
 
 
+def run_correct(args: argparse.Namespace) -> int:
+    expect_kind(args.plan, "plan", "cobot plan correct")
+    for option, target in (("--out", args.out), ("--log", args.log)):
+        if target and Path(target).is_dir():
+            raise UsageError([Diagnostic(option, 0, 0, "bad-value", f"{target} is a folder; give a file name")])
+    import numpy as np
+
+    from knowledge.plans.corrector import simulated_user
+
+    _logging()
+    plan = read_plan(args.plan)
+    session = simulated_user(plan, plan_reference(plan), np.random.default_rng(args.seed))
+    new = session.apply(plan)
+    write_plan(args.out, new)
+    if args.log:
+        write_edits(args.log, list(session.edits), plan.product,
+                    [f"made by cobot plan correct {Path(args.plan).name} --seed {args.seed} (the simulated user)"])
+    print(f"wrote {args.out}: {len(session.edits)} edits, {session.clicks} clicks, {session.drags} drags", file=sys.stderr)
+    return 0
+
+
 def run_transfer(args: argparse.Namespace) -> int:
     expect_kind(args.plan, "plan", "cobot plan transfer")
-    from knowledge.plans.pipeline import product_parts
+    from knowledge.demonstrations.productfile import resolve_product
 
     plan = read_plan(args.plan)
-    root, parts = product_parts(args.to)
+    if Path(args.to).suffix in (".yaml", ".yml"):
+        expect_kind(args.to, "product", "cobot plan transfer --to")
+    spec = resolve_product(args.to)
+    root, parts = spec.root, tuple(Part(p.name, p.type) for p in spec.parts)
+    target = load_reference(args.to)
+    try:
+        source = plan_reference(plan)
+    except InputError:  # a product of its own: the shapes are not compared
+        source = None
     mapping = {}
     for item in args.map:
         if "=" not in item:
             raise UsageError([Diagnostic("<command line>", 0, 0, "PLN302", f"--map expects SRC=DST, got '{item}'")])
         a, b = item.split("=", 1)
         mapping[a] = b
-    new, report = transfer(plan, args.to, root, parts, mapping)
+    new, report = transfer(plan, spec.name, root, parts, mapping, target, source)
+    if Path(args.to).suffix in (".yaml", ".yml"):
+        new = new.with_(product_file=str(Path(args.to).resolve()))
     write_plan(args.out, new)
     if args.json:
         print_json(report.as_dict())
@@ -241,7 +287,7 @@ def run_show(args: argparse.Namespace) -> int:
         return 0
     errors: dict[str, tuple[str, str, str]] = {}
     if args.reference:
-        for m in match_slots(plan, load_reference(plan.product)):
+        for m in match_slots(plan, plan_reference(plan)):
             errors[m.child] = (m.slot.ref_id if m.slot else "-", f"{m.position_error_m * 1000:.1f}",
                                f"{m.orientation_error_deg:.1f}" + (" WRONG" if m.wrong_association else ""))
     rows = []
