@@ -69,7 +69,7 @@ class LearnReport:
     dropped: tuple[tuple[str, str], ...]  #: (symbol, why)
 
     def lines(self) -> list[str]:
-        out = [f"learner {self.learner}: {self.demonstrations} demonstrations, {self.symbols} symbols, "
+        out = [f"learner {self.learner}: {self.demonstrations} demonstration{'' if self.demonstrations == 1 else 's'}, {self.symbols} symbols, "
                f"{len(self.kept)} in the plan ({', '.join(self.kept) or 'none'})"]
         out += [f"dropped {s}: {why}" for s, why in self.dropped]
         return out
@@ -118,7 +118,7 @@ def learn_plan(
                    for parent, child, c in chosen]
     plan = Plan(product, root, tuple(parts), tuple(sorted(constraints, key=lambda k: k.child)),
                 tuple(child for _, child, _ in chosen),
-                (f"learned from {len(demos)} demonstrations ({', '.join(demos)}) by the {learner} learner",))
+                (f"learned from {len(demos)} demonstration{'' if len(demos) == 1 else 's'} ({', '.join(demos)}) by the {learner} learner",))
     for line in report.lines():
         log.info("%s", line)
     return plan, report

@@ -49,10 +49,11 @@ CONTROL_PERIOD_S = 1.0 / CONTROL_RATE_HZ
 SIM_RATE_HZ = 500
 SIM_PERIOD_S = SAMPLE_PERIOD_S
 SUBSTEPS = round(SIM_RATE_HZ / CONTROL_RATE_HZ)
-#: pybullet's constraint-solver iterations per physics step (pybullet's default). 100 gave the
-#: same grasps, joins, placements and tracking at 1.4 x the physics' CPU: docs/performance.md,
-#: ``tools/bench_physics.py --runs``.
-SOLVER_ITERATIONS = 50
+#: pybullet's constraint-solver iterations per physics step. 50 (pybullet's default) gave the
+#: same grasps, joins, placements and tracking at 0.7 x the physics' CPU, but the arm then settles
+#: at the end of a move faster than the standstill speed where whole-body safety allows none (a
+#: violation in the heater's audit run): docs/performance.md, ``tools/bench_physics.py --runs``.
+SOLVER_ITERATIONS = 100
 #: A trajectory must start within this distance of the measured joint positions [rad].
 START_TOLERANCE_RAD = 0.01
 #: Table top at z = 0 (the cell frame: origin at the robot base, z up), from x = -0.35 m behind

@@ -110,6 +110,8 @@ def seeds() -> dict[str, str]:
             "edits.yaml": (ROOT / "recipes" / "chair-edits.yaml").read_text(encoding="utf-8"),
             "symbols.yaml": SYMBOLS,
             "plan1.yaml": PLAN1,
+            "product.yaml": (ROOT / "knowledge" / "demonstrations" / "products" / "stool.yaml").read_text(
+                encoding="utf-8"),
         })
     return SEEDS
 
@@ -189,6 +191,7 @@ TEMPLATES: list[tuple[str, list[str]]] = [
     ("edits.yaml", ["validate", "{f}"]),
     ("edits.yaml", ["plan", "edit", "{other}", "--out", "{d}/out.yaml", "replay", "{f}"]),
     ("symbols.yaml", ["validate", "{f}"]),
+    ("product.yaml", ["validate", "{f}"]),
     ("model.yaml", ["constraints", "{dir}", "--out", "{d}"]),
     ("model.yaml", ["demo", "--out", "{v}", "--seed", "-1"]),
     ("model.yaml", ["teach", "heater", "--user", "anna", "--policies", "{v}", "--seed", "-1"]),
@@ -204,6 +207,9 @@ PAST_CHECKS: list[tuple[str, list[str]]] = [
     ("recipe.yaml", ["run", "{f}", "--out", "{d}", "--limit", "0.2", "--seed", "{v}"]),
     ("policy.yaml", ["run", "{f}", "--out", "{d}", "--limit", "0.2", "--deviate", "grasp-fail"]),
     ("model.yaml", ["teach", "{f}", "--user", "anna", "--policies", "{d}", "--seed", "{v}"]),  # quits at once
+    ("product.yaml", ["plan", "transfer", "{other}", "--to", "{f}", "--out", "{d}/stool.yaml"]),
+    ("product.yaml", ["plan", "learn", "--synthetic", "stool", "--demos", "1", "--seed", "{v}",
+                      "--out", "{d}/plan.yaml"]),
 ]
 TEMPLATES += PAST_CHECKS
 

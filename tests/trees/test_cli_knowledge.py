@@ -65,7 +65,7 @@ def test_validate(cobot, tmp_path: Path) -> None:
     other.write_text("kind: modle\n")
     out = cobot("validate", str(other))
     assert out.returncode == 2
-    assert out.stderr.strip() == f"{other}:1:7: wrong-kind: kind: found 'modle'; expected a top-level `kind:` of model, plan, plan-edits, policy, recipe, symbols, teacher-script; did you mean 'model'?"
+    assert out.stderr.strip() == f"{other}:1:7: wrong-kind: kind: found 'modle'; expected a top-level `kind:` of model, plan, plan-edits, policy, product, recipe, symbols, teacher-script; did you mean 'model'?"
 
 
 def test_states_json(cobot) -> None:

@@ -56,6 +56,10 @@ from trees.cli._common import (
 )
 
 
+def _s(n: int) -> str:
+    """The plural ending for a count of ``n``."""
+    return "" if n == 1 else "s"
+
 def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "plan", help="learn, correct, transfer and show assembly plans",
@@ -171,7 +175,7 @@ def run_learn(args: argparse.Namespace) -> int:
         parts = [Part(n, part_type(n)) for n in sorted(set(names) | {root})]
         plan, _ = learn_plan(doc, product, root, parts, args.learner)
     write_plan(args.out, plan)
-    print(f"wrote {args.out}: {len(plan.steps)} steps", file=sys.stderr)
+    print(f"wrote {args.out}: {len(plan.steps)} step{_s(len(plan.steps))}", file=sys.stderr)
     if not plan.steps:
         print(f"cobot plan learn: the learned plan is empty: no constraint symbol was shown by enough "
               f"demonstrations to enter it (see the learner's report above); {args.out} has no steps", file=sys.stderr)
@@ -299,7 +303,7 @@ def run_show(args: argparse.Namespace) -> int:
             row += list(errors.get(c.child, ("", "", "")))
         rows.append(row)
     header = ["#", "child", "parent", "symbol", "position [m]", "dof"] + (["slot", "err [mm]", "err [deg]"] if args.reference else [])
-    print(f"{plan.product}: {len(plan.steps)} steps, root {plan.root}")
+    print(f"{plan.product}: {len(plan.steps)} step{_s(len(plan.steps))}, root {plan.root}")
     print(table(rows, header))
     unconstrained = [p.name for p in plan.parts if p.name != plan.root and plan.constraint(p.name) is None]
     if unconstrained:

@@ -18,16 +18,22 @@ from selenium.webdriver.common.keys import Keys
 from test_studio_browser import Page
 
 from knowledge.plans import read_plan
+from trees.studio import plan_commands as commands
 from trees.studio.plan_scene import in_parent_frame, world_poses
+from trees.studio.plans import DECIMALS
 
 CHAIR = ROOT / "recipes" / "chair.yaml"
 #: How long to wait for the studio's echo of a typed value before typing it again [s] (a
 #: bound on a busy machine, not a timing test).
 ECHO_S = 20.0
 
+#: leg1's y and z as the shipped plan has them (the edit below changes only x).
+LEG1_YZ = [commands.number(round(v, DECIMALS)) for v in read_plan(CHAIR).constraint("/chair/leg1").position_m[1:]]
+LEG1_ADJUST = "adjust /chair/leg1 --position 0.12 " + " ".join(LEG1_YZ)
+
 #: The edits, as a person types them on the command line.
 COMMANDS = [
-    ["adjust", "/chair/leg1", "--position", "0.12", "0.00131", "0.11524"],
+    ["adjust", "/chair/leg1", "--position", "0.12", *LEG1_YZ],
     ["dof", "/chair/leg2", "--rotation", "0", "0", "0", "0", "-1.5", "1.5"],
     ["reorder", "/chair/back", "0"],
     ["delete", "/chair/leg4"],
@@ -70,9 +76,9 @@ def test_a_plan_corrected_in_the_browser_gives_the_command_lines_files(
 
     page.click(re.compile(r"1\. /chair/leg1 on /chair/seating \(turns about y\)"))
     page.wait_for("Step 1: /chair/leg1 on /chair/seating")
-    _type(browser, "Position [m]", "0.12", "Set the pose: adjust /chair/leg1 --position 0.12 0.00131 0.11524")
+    _type(browser, "Position [m]", "0.12", "Set the pose: " + LEG1_ADJUST)
     page.click("Set the pose")
-    page.wait_for("adjust /chair/leg1 --position 0.12 0.00131 0.11524")
+    page.wait_for(LEG1_ADJUST)
 
     page.click(re.compile(r"2\. /chair/leg2 on .*"))
     page.wait_for("Step 2: /chair/leg2 on")
