@@ -90,6 +90,22 @@ def test_the_same_run_gives_a_byte_identical_log(tmp_path: Path) -> None:
     assert texts[0] == texts[1]
 
 
+def test_a_tick_observer_sees_every_tick_and_changes_no_log_byte(tmp_path: Path) -> None:
+    plain, _, _ = run_with(tmp_path / "plain", ["grasp-fail"], ShortestPathTeacher())
+    seen: list[tuple[int, int, float]] = []
+
+    def on_tick(tree: object, world: object, log: RunLog) -> None:
+        seen.append((id(tree), len(log.records), world.sim_time_s))  # type: ignore[attr-defined]
+
+    watched, tree, _ = run_with(tmp_path / "watched", ["grasp-fail"], ShortestPathTeacher(), on_tick=on_tick)
+    assert (tmp_path / "plain" / "run.jsonl").read_bytes() == (tmp_path / "watched" / "run.jsonl").read_bytes()
+    assert {t for t, _, _ in seen} == {id(tree)}
+    # once per tick, after its records: the counts only grow, up to all but the closing record
+    counts = [n for _, n, _ in seen]
+    assert counts == sorted(counts) and counts[-1] == len(watched.log.records) - 1
+    assert len(seen) == len({t for _, _, t in seen}) and len(seen) > 3
+
+
 def test_log_records_have_sorted_keys_sim_time_and_every_type(tmp_path: Path) -> None:
     result, _, _ = run_with(tmp_path, ["grasp-fail"], ShortestPathTeacher())
     lines = (tmp_path / "run.jsonl").read_text(encoding="utf-8").splitlines()

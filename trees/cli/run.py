@@ -138,15 +138,17 @@ def make_world(model: Model, deviations: Sequence[str], *, symbolic: bool, seed:
 
 def execute(tree: py_trees.behaviour.Behaviour, model: Model, out: Path, *, world: World, world_name: str,
             store: PolicyStore | None, teacher: Any, limit_s: float, header: dict[str, Any],
-            quiet: bool = False, detail: str | None = None) -> runner.RunResult:
+            quiet: bool = False, detail: str | None = None,
+            on_tick: runner.TickObserver | None = None) -> runner.RunResult:
     """Run ``tree`` and write the log, the report, the timeline and the tree after the run
     (``tree-run.*``, with its pictures as PNG too unless ``quiet``; ``detail``: the branch of
-    the detail view, checked against the tree before the run)."""
+    the detail view, checked against the tree before the run; ``on_tick``: see
+    :data:`trees.runner.TickObserver`)."""
     progress = None if quiet else (lambda line: print(line, flush=True))
     log = runner.RunLog(out / "run.jsonl", progress=progress)
     try:
         result = runner.run(tree, world, log, teacher=teacher, store=store, time_limit_s=limit_s,
-                            header={"world": world_name, **header})
+                            header={"world": world_name, **header}, on_tick=on_tick)
     finally:
         close = getattr(world, "close", None)
         if callable(close):
@@ -179,11 +181,13 @@ WorldAdjust = Callable[[World, str], dict[str, Any] | None]
 
 
 def run_episode(args: argparse.Namespace, *, quiet: bool = False,
-                adjust: WorldAdjust | None = None, teacher: Any = None) -> Episode:
+                adjust: WorldAdjust | None = None, teacher: Any = None,
+                on_tick: runner.TickObserver | None = None) -> Episode:
     """The episode of ``cobot run`` with the parsed arguments ``args``: everything but the
     closing printout (also the episode that ``cobot sweep`` runs, see ``docs/sweeps.md``);
     ``teacher`` (a :class:`trees.teaching.Teacher`) replaces ``--teacher`` (the studio's teacher
-    on the page)."""
+    on the page); ``on_tick`` watches the run tick by tick (the studio's live view, see
+    :data:`trees.runner.TickObserver`)."""
     out = out_folder(args.out)
     if not args.symbolic:
         check_display(args.gui)
@@ -254,7 +258,8 @@ def run_episode(args: argparse.Namespace, *, quiet: bool = False,
         if adjust is not None:
             header.update(adjust(world, name) or {})
         result = execute(tree, model, out, world=world, world_name=name, store=store, teacher=teacher,
-                         limit_s=args.limit, header=header, quiet=quiet, detail=getattr(args, "detail", None))
+                         limit_s=args.limit, header=header, quiet=quiet, detail=getattr(args, "detail", None),
+                         on_tick=on_tick)
     finally:
         if samples is not None:
             samples.close()
@@ -270,9 +275,10 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     return parser.parse_args(list(argv))
 
 
-def run(args: argparse.Namespace, teacher: Any = None) -> int:
-    """``cobot run``; ``teacher`` replaces ``--teacher`` (see :func:`run_episode`)."""
-    episode = run_episode(args, teacher=teacher)
+def run(args: argparse.Namespace, teacher: Any = None, on_tick: runner.TickObserver | None = None) -> int:
+    """``cobot run``; ``teacher`` replaces ``--teacher``, ``on_tick`` watches the run (see
+    :func:`run_episode`)."""
+    episode = run_episode(args, teacher=teacher, on_tick=on_tick)
     result, store, out = episode.result, episode.store, Path(args.out)
     if result is None:
         return episode.exit_code

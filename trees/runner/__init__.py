@@ -28,7 +28,7 @@ deviations), :mod:`~trees.runner.recovery` (deviations into teaching),
 
 from trees.runner.deviating import DEVIATION_KINDS, DeviatingWorld
 from trees.runner.log import Record, RunLog, log_time, progress_line
-from trees.runner.loop import TIME_LIMIT_S, RunResult, run
+from trees.runner.loop import TIME_LIMIT_S, RunResult, TickObserver, run
 from trees.runner.observer import TRAJECTORY_FIELDS, JobRecord, ObservedWorld, Observer
 from trees.runner.recovery import (
     MAX_COMMANDS,
@@ -51,7 +51,7 @@ __all__ = [
     "DEVIATION_KINDS", "MAX_COMMANDS", "MAX_FAILURES", "MAX_REVISITS", "SHORTEST_PATH",
     "TIME_LIMIT_S", "TRAJECTORY_FIELDS", "DeviatingWorld", "JobRecord", "LoggedExecutor",
     "ObservedWorld", "Observer", "Record", "RunLog", "RunResult", "ShortestPathTeacher",
-    "TeachingRecovery", "cycle_report", "load_deviation_script", "log_time", "make_teacher",
+    "TeachingRecovery", "TickObserver", "cycle_report", "load_deviation_script", "log_time", "make_teacher",
     "progress_line", "rejoining_states", "report_text", "run", "shortest_first_steps",
     "write_report", "write_timeline",
 ]

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -28,6 +28,10 @@ from trees.teaching import (
 
 #: Default sim-time limit of a run [s].
 TIME_LIMIT_S = 1800.0
+
+#: ``on_tick(tree, world, log)``: called after every tick, once the tick's records are logged
+#: (a front end that shows the run as it goes); it must not change the tree, the world or the log.
+TickObserver = Callable[[py_trees.behaviour.Behaviour, World, RunLog], None]
 
 
 @dataclass
@@ -161,11 +165,13 @@ def run(
     time_limit_s: float = TIME_LIMIT_S,
     max_failures: int = MAX_FAILURES,
     header: Mapping[str, Any] | None = None,
+    on_tick: TickObserver | None = None,
 ) -> RunResult:
     """Tick ``tree`` in ``world`` (stepping the world after every tick) until the final state,
     an unrecoverable failure, or ``time_limit_s`` [s] of simulated time; every event goes to
     ``log``.  ``teacher`` and ``store`` (the policy file that learns the taught steps) let a
-    compiled policy recover from deviations; ``header`` adds fields to the first record."""
+    compiled policy recover from deviations; ``header`` adds fields to the first record;
+    ``on_tick`` (see :data:`TickObserver`) watches the run tick by tick."""
     log = log or RunLog()
     model = world.model
     observer = Observer(world, log)
@@ -186,6 +192,8 @@ def run(
         now = world.sim_time_s
         watch.check(now)
         observer.check()
+        if on_tick is not None:
+            on_tick(tree, world, log)
         if tree.status == Status.SUCCESS:
             seen = world.perceive()
             if seen.known and (seen.state(world.last).is_final(model) or isinstance(tree, PolicyTree)):
