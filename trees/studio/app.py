@@ -26,6 +26,7 @@ from trees.studio import server as servers
 from trees.studio.clients import TEACHING_TEXT, WATCHING_TEXT, Control
 from trees.studio.confirm import BrowserConfirm
 from trees.studio.deviation import PageTeacher
+from trees.studio.live import LiveRun
 from trees.studio.runs import RunPanel
 from trees.studio.scene import CellView
 from trees.studio.teach import TeachPanel
@@ -111,14 +112,28 @@ class Studio:
             self.view = self.worker.call(self._draw_cell, server, world)
             self.panel.watchers.append(self.view.update)
         self.page_teacher = PageTeacher(gui, self.control)
+        self.live = LiveRun(server, self._run_view, self._run_shown)
         self.runs = RunPanel(gui, self.session, self.worker, self.control, self.page_teacher,
-                             symbolic=not hasattr(world, "cell"))
+                             symbolic=not hasattr(world, "cell"), live=self.live)
         self.worker.call(self.panel.refresh)
         return servers.link(self.host, server, self.token)
 
     def _draw_cell(self, server: Any, world: Any) -> CellView:
         status = server.gui.add_markdown("", order=-0.5)
         return CellView(server, world, status)
+
+    def _run_view(self, world: Any) -> CellView | None:
+        """The 3D view of a run's own simulated cell (session thread), beside the teaching one."""
+        if self.view is None:
+            return None
+        return CellView(self.server, world, self.view.status, root="/run")
+
+    def _run_shown(self, shown: bool) -> None:
+        """The run's cell takes the 3D scene over while it runs, then gives it back."""
+        if self.view is not None:
+            self.view.show(not shown)
+            if not shown:
+                self.view.update()
 
     # -- browsers --------------------------------------------------------------------------------
 
@@ -145,6 +160,7 @@ class Studio:
             close()
         if self.view is not None:
             self.view.close()
+        self.live.close()
         self._ended.set()
 
     def wait(self) -> Summary:

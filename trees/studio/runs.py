@@ -8,7 +8,9 @@ policy directory's ``runs/``: the browser chooses the seed and the deviation, ne
 The policy file is not changed by a run (the runner learns into its copy in the run folder).
 While the run goes, the lines ``cobot run`` prints as it goes (each action of either agent
 started, done or failed, each deviation and how it was resolved) appear on the page as they
-come (:class:`LiveLines`, also still printed on the studio's terminal).  After it, the page
+come (:class:`LiveLines`, also still printed on the studio's terminal), and the tree, the
+timeline and the run's cell are drawn as it ticks (:class:`~trees.studio.live.LiveRun`, the
+runner's tick observer).  After it, the page
 shows the report, the timeline of both agents and the tree with the statuses it ended in (the
 run's own dumps).
 """
@@ -31,6 +33,7 @@ from trees import runner
 from trees.cli import run as run_command
 from trees.studio.clients import WATCHING_TEXT, Control
 from trees.studio.deviation import PageTeacher
+from trees.studio.live import LiveRun
 from trees.studio.worker import SessionThread
 from trees.teaching import TeachingSession
 
@@ -80,8 +83,10 @@ class RunPanel:
     """The run controls in viser's GUI ``gui``; ``symbolic`` runs without the simulator."""
 
     def __init__(self, gui: Any, session: TeachingSession, worker: SessionThread,
-                 control: Control, page_teacher: PageTeacher, *, symbolic: bool):
+                 control: Control, page_teacher: PageTeacher, *, symbolic: bool,
+                 live: LiveRun | None = None):
         self.session = session
+        self.live_run = live
         self.worker = worker
         self.control = control
         self.symbolic = symbolic
@@ -139,6 +144,8 @@ class RunPanel:
             return
         self.lines.append(line.rstrip())
         self.live.content = self._live_text(finished=False)
+        if self.live_run is not None and "DEVIATION" in line:
+            self.live_run.deviation()
 
     def _live_text(self, *, finished: bool) -> str:
         shown = self.lines[-LIVE_LINES:]
@@ -161,15 +168,20 @@ class RunPanel:
         args = run_command.parse_args(argv)  # cobot run's own defaults for everything else
         self.lines: list[str] = []
         self.live.content = ""
+        if self.live_run is not None:
+            self.live_run.start()
         try:
             with contextlib.redirect_stdout(LiveLines(self._line, sys.stdout)):
-                status = run_command.run(args, self.page_teacher if self.teacher == ON_THE_PAGE else None)
+                status = run_command.run(args, self.page_teacher if self.teacher == ON_THE_PAGE else None,
+                                         on_tick=self.live_run)
         except InputError as error:
             self.report.content = "**The run could not start:**\n\n" + "\n\n".join(
                 str(d) for d in error.diagnostics)
             return None
         finally:
             self.start.disabled = False
+            if self.live_run is not None:
+                self.live_run.finish()
         self.live.content = self._live_text(finished=True)
         verdict = "the final state was reached" if status == 0 else "the final state was not reached"
         report = (out / "report.txt").read_text()

@@ -3,7 +3,9 @@ draws them, read from the same simulated world that carries out the actions.
 
 :class:`CellView` reads only the world's own accessors (the robot's joints and finger gap,
 each part's pose and size, the person's points, the safety monitor's mode and separation), so
-no second model of the cell is kept.  It redraws on the session thread: after every command,
+no second model of the cell is kept.  The tables (every static box body of the cell that is
+not a part) are drawn from the cell's own pybullet bodies, and each surface location (the
+fixture, the storage area) as a thin plate with its name at the position the cell gives it.  It redraws on the session thread: after every command,
 and while an action runs, from the simulated person's observer hook (called every control
 period; the view redraws at most :data:`FRAME_S` apart in wall-clock time, which only paces
 the drawing, never the simulation).
@@ -24,6 +26,9 @@ FRAME_S = 0.1
 #: Where the camera starts, from the middle of the robot and the parts [m].
 CAMERA_OFFSET_M = np.array([1.3, -1.3, 1.0])
 PART_COLOUR = (200, 140, 60)
+PLATE_COLOUR = (90, 98, 110)
+#: A surface location's plate: side and thickness [m].
+PLATE_M = (0.30, 0.004)
 HUMAN_SKIN = (240, 190, 150)
 HUMAN_SHIRT = (76, 128, 90)
 #: The colour of the safety text per mode of the safety layer.
@@ -43,9 +48,10 @@ def _wxyz(xyzw: Any) -> tuple[float, float, float, float]:
 
 class CellView:
     """The cell of a simulated ``world`` (:class:`skills.simworld.SimWorld`) in a viser
-    ``server``'s scene, and one line about safety in ``status`` (a Markdown handle)."""
+    ``server``'s scene under ``root``, and one line about safety in ``status`` (a Markdown
+    handle)."""
 
-    def __init__(self, server: Any, world: Any, status: Any):
+    def __init__(self, server: Any, world: Any, status: Any, root: str = "/cell"):
         import yourdfpy
         from viser.extras import ViserUrdf
 
@@ -60,8 +66,10 @@ class CellView:
         urdf = write_robot_urdf(Path(self._tmp.name), visual=True)
         scene = server.scene
         scene.set_up_direction("+z")
-        scene.add_grid("/cell/floor", width=3.0, height=3.0, cell_size=0.25)
-        self.robot = ViserUrdf(server, yourdfpy.URDF.load(str(urdf)), root_node_name="/cell/robot")
+        self.root = scene.add_frame(root, show_axes=False)
+        scene.add_grid(f"{root}/floor", width=3.0, height=3.0, cell_size=0.25)
+        self._fixed(scene, world, root)
+        self.robot = ViserUrdf(server, yourdfpy.URDF.load(str(urdf)), root_node_name=f"{root}/robot")
         names = self.robot.get_actuated_joint_names()
         self._arm = [names.index(n) for n in JOINT_NAMES]
         self._fingers = [names.index(n) for n in FINGER_JOINTS if n in names]
@@ -71,21 +79,21 @@ class CellView:
             size = tuple(float(v) for v in world.parts.part_size(name))
             # the part's frame is its bottom centre (as the world reports poses); the box hangs
             # from it by half its height
-            self.parts[name] = scene.add_frame(f"/cell/parts/{name}", show_axes=False)
-            scene.add_box(f"/cell/parts/{name}/box", color=PART_COLOUR, dimensions=size,
+            self.parts[name] = scene.add_frame(f"{root}/parts/{name}", show_axes=False)
+            scene.add_box(f"{root}/parts/{name}/box", color=PART_COLOUR, dimensions=size,
                           position=(0.0, 0.0, size[2] / 2.0))
-            scene.add_label(f"/cell/parts/{name}/label", name, position=(0.0, 0.0, size[2] + 0.03))
+            scene.add_label(f"{root}/parts/{name}/label", name, position=(0.0, 0.0, size[2] + 0.03))
         human = world.human
         lay = human.layout
-        scene.add_icosphere("/cell/human/head", radius=0.1, color=HUMAN_SKIN,
+        scene.add_icosphere(f"{root}/human/head", radius=0.1, color=HUMAN_SKIN,
                             position=tuple(float(v) for v in lay.head()))
         yaw = float(np.arctan2(lay.facing[1], lay.facing[0]))
-        scene.add_box("/cell/human/chest", color=HUMAN_SHIRT,
+        scene.add_box(f"{root}/human/chest", color=HUMAN_SHIRT,
                       dimensions=(0.2, 2 * lay.shoulder_half_width, 0.5),
                       position=tuple(float(v) for v in lay.chest()),
                       wxyz=(float(np.cos(yaw / 2)), 0.0, 0.0, float(np.sin(yaw / 2))))
         self.points = {
-            name: scene.add_icosphere(f"/cell/human/{name}",
+            name: scene.add_icosphere(f"{root}/human/{name}",
                                       radius=0.05 if name.endswith("_hand") else 0.035,
                                       color=HUMAN_SKIN if name.endswith("_hand") else HUMAN_SHIRT)
             for name in human.points() if name.endswith(("_hand", "_forearm"))
@@ -97,10 +105,41 @@ class CellView:
         server.initial_camera.position = tuple(float(v) for v in centre + CAMERA_OFFSET_M)
         self.update()
 
+    @staticmethod
+    def _fixed(scene: Any, world: Any, root: str) -> None:
+        """The tables and the surface locations, as the cell has them."""
+        cell = world.cell
+        p = cell.p
+        parts = set(world.parts.part_names())
+        for name, body in sorted(cell.bodies.items()):
+            if name in parts or p.getDynamicsInfo(body, -1)[0] != 0.0:
+                continue
+            for shape in p.getVisualShapeData(body):
+                if shape[2] != p.GEOM_BOX:
+                    continue
+                position, orientation = p.getBasePositionAndOrientation(body)
+                scene.add_box(f"{root}/fixed/{name}", dimensions=tuple(float(v) for v in shape[3]),
+                              color=tuple(int(255 * c) for c in shape[7][:3]),
+                              position=tuple(float(v) for v in position), wxyz=_wxyz(orientation))
+        side, thick = PLATE_M
+        for name, location in sorted(cell.model.locations.items()):
+            if location.kind != "surface" or location.position is None:
+                continue
+            x, y, z = (float(v) for v in cell.location_position(name))
+            scene.add_box(f"{root}/surfaces/{name}", dimensions=(side, side, thick), color=PLATE_COLOUR,
+                          position=(x, y, z + thick / 2.0))
+            scene.add_label(f"{root}/surfaces/{name}/label", str(name), position=(-side / 2.0, -side / 2.0, 0.02))
+
     def _observe(self, human: Any) -> None:
-        now = time.monotonic()
-        if now - self._last >= FRAME_S:
+        self.observe()
+
+    def observe(self) -> None:
+        """Draw the world now unless it was drawn less than :data:`FRAME_S` ago."""
+        if time.monotonic() - self._last >= FRAME_S:
             self.update()
+
+    def show(self, visible: bool) -> None:
+        self.root.visible = visible
 
     def update(self) -> None:
         """Draw the world as it is now (on the session thread, where the world lives)."""
@@ -139,4 +178,11 @@ class CellView:
         return text
 
     def close(self) -> None:
+        if self._observe in self.world.human.observers:
+            self.world.human.observers.remove(self._observe)
         self._tmp.cleanup()
+
+    def remove(self) -> None:
+        """Take the whole view out of the scene (its world may be closed)."""
+        self.close()
+        self.root.remove()

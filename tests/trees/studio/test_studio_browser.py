@@ -97,6 +97,20 @@ class Page:
         self.click(re.compile(r"\d+\. " + re.escape(description)))
 
 
+def panel_shot(browser: Any, tab: str, path: Path) -> None:
+    """A screenshot with the live panel's tab ``tab`` in view."""
+    browser.find_element(By.XPATH, f"//*[normalize-space(text())={tab!r}]").click()
+    browser.save_screenshot(str(path))
+
+
+def live_image_size(browser: Any) -> int:
+    """The widest image shown in the live panel (left of the controls) [px], 0 when none."""
+    return int(browser.execute_script(
+        "return Math.max(0, ...[...document.querySelectorAll('img')]"
+        ".filter(i => i.offsetParent !== null && i.getBoundingClientRect().right < 880)"
+        ".map(i => i.naturalWidth));"))
+
+
 def symbolic_session(tmp: Path) -> TeachingSession:
     model = load_model("heater")
     return TeachingSession.open(model, "reference", tmp, SymbolicExecutor(model))
@@ -212,11 +226,25 @@ def test_teach_the_heater_by_clicking(heater: RunningStudio, browser: Any, shots
     browser.save_screenshot(str(shots / "studio-run-live.png"))
     assert "Step 1: on fixture: base; on table: heater, ring, tray" in body
     browser.save_screenshot(str(shots / "studio-deviation.png"))
+    # the tree as it ticked, one card per branch, in the live panel: the human's branch ran,
+    # the robot's failed, and the run is still going
+    body = page.wait_for(re.compile(r"Running\*?\*?, at \d+\.\d\d s.*ran #1 ✓.*ran #2 ✕", re.S))
+    assert "The tree: branches" in body and "The run has ended" not in body
+    assert "spliced in by teaching (" not in body
+    panel_shot(browser, "Every node", shots / "studio-run-nodes.png")
+    assert "Branch details" in page.text()  # the expanded tree, every node with its status
+    panel_shot(browser, "The tree: branches", shots / "studio-run-tree.png")
     page.click("Why not? (during the run)")
     page.wait_for(re.compile(r"Why not:.*capability \(", re.S))
     page.pick(first_robot := rest[0].describe())
     body = page.wait_for("Run finished:")
     assert "Run finished: the final state was reached (seed 3, deviation grasp-fail)" in body
+    # the live tree has changed since: the step taught (the failed one again: its branch
+    # unchanged) and every branch after it ran
+    page.wait_for(re.compile(r"The run has ended.*→ taught robot: pick and insert heater →.*branch unchanged"
+                             r".*ran #6 ✓", re.S))
+    panel_shot(browser, "The timeline", shots / "studio-run-timeline.png")
+    assert live_image_size(browser) > 1000  # the timeline drawn on the jobs logged
     assert first_robot == "robot: pick and insert heater -> base"
     folder = policies / "runs" / "heater.anna-seed3-grasp-fail"
     report = (folder / "report.txt").read_text()

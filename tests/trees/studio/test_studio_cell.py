@@ -1,22 +1,44 @@
-"""The studio over the simulated cell: the UR10, the parts and the person drawn from the same
-pybullet world, and the safety layer's mode on the page (no action is carried out here: one
-simulated pick costs more than this module's share of the CI budget; the terminal's and the
-runner's tests carry actions out in the cell)."""
+"""The studio over the simulated cell: the UR10, the parts, the person, the table and the
+fixture drawn from the same pybullet world, and the safety layer's mode on the page; a run
+started on the page drawn as it goes, its own cell in 3D and its tree live (up to the
+deviation it stops at: the whole run costs more than this module's share of the CI budget;
+the terminal's and the runner's tests carry whole runs out in the cell)."""
 
 from __future__ import annotations
 
+import re
+import time
 from pathlib import Path
 from typing import Any
 
 import pytest
-from conftest import RunningStudio, free_port
+from conftest import WAIT_S, RunningStudio, free_port
 from selenium.webdriver.common.by import By
-from test_studio_browser import Page
+from test_studio_browser import Page, panel_shot
+
+from knowledge.model import load_model
+from knowledge.policy import PolicyStore
+from knowledge.proposals import engine_for
+from trees.cli.demo import VARIANTS
+
+#: The canvas's pixels, 64 x 64, as a list of numbers (to tell two pictures apart).
+CANVAS_PIXELS = """
+const c = [...document.querySelectorAll('canvas')].sort((a, b) => b.width - a.width)[0];
+const probe = document.createElement('canvas');
+probe.width = 64; probe.height = 64;
+const g = probe.getContext('2d');
+g.drawImage(c, 0, 0, 64, 64);
+return [...g.getImageData(0, 0, 64, 64).data];
+"""
 
 
 @pytest.fixture(scope="module")
 def cell_studio(studio_factory: Any, tmp_path_factory: pytest.TempPathFactory) -> RunningStudio:
     policies = tmp_path_factory.mktemp("policies")
+    model = load_model("heater")
+    store = PolicyStore.open(policies, "heater", "ben")  # taught before: the run has a policy
+    for before, aid, after in engine_for(model).transitions(VARIANTS[1][2]):
+        store.teach(before.key, aid, after.key, final=after.is_final(model))
     return studio_factory("heater", "--user", "ben", "--policies", str(policies),
                           "--port", str(free_port()))
 
@@ -47,6 +69,41 @@ def test_the_cell_is_drawn_from_the_simulated_world(cell_studio: RunningStudio, 
         """)
     assert drawn > 5, f"the 3D view shows {drawn} colours only"
     browser.save_screenshot(str(shots / "studio-cell.png"))
+
+
+def test_a_run_on_the_page_shows_its_own_cell_and_its_tree_as_it_goes(cell_studio: RunningStudio,
+                                                                      browser: Any, shots: Path):
+    page = Page(browser)
+    page.wait_for("Step 1")
+    before = browser.execute_script(CANVAS_PIXELS)
+    browser.find_element(By.XPATH, "//*[normalize-space(text())='Run the taught policy']").click()
+    page.click("grasp-fail")
+    page.wait_for("Seed 0, deviation grasp-fail, teacher on this page")
+    page.click("Start the run")
+    # the run's own world in the 3D view while it runs, its tree in the live panel: watch the
+    # branches' marks change until the grasp fails and the run waits for the teacher here
+    seen: list[list[str]] = []
+    deadline = time.monotonic() + WAIT_S
+    while True:
+        body = page.text()
+        assert "The run has ended" not in body and time.monotonic() < deadline, body
+        if "the 3D view shows the run's own cell" in body:
+            marks = re.findall(r"ran #\d [✓✕*]", body)
+            if marks and (not seen or marks != seen[-1]):
+                seen.append(marks)
+            if "The run has left the taught path." in body and "ran #2 ✕" in marks:
+                break
+        time.sleep(0.2)
+    assert len(seen) >= 2, f"the live tree never changed on the page: {seen}"
+    page.dismiss_notices()
+    during = browser.execute_script(CANVAS_PIXELS)
+    changed = sum(1 for a, b in zip(before, during, strict=True) if abs(a - b) > 24)
+    assert changed > 100, f"the 3D view did not change while the run went ({changed} values)"
+    panel_shot(browser, "The tree: branches", shots / "studio-run-cell.png")
+    page.click("Stop the run")
+    body = page.wait_for("Run finished:")
+    assert "the final state was not reached" in body
+    page.wait_for("The run has ended")
     page.click("Quit")
     page.wait_for("Session ended")
     assert cell_studio.wait() == 0

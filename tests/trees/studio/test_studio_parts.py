@@ -182,3 +182,57 @@ def test_a_policy_file_names_the_model_the_teacher_and_the_folder(tmp_path):
     assert (model.name, teacher, folder) == ("heater", "anna", tmp_path)
     args = argparse.Namespace(target="heater", user="ben", policies=None)
     assert resolve(args)[1:] == ("ben", Path("policies"))
+
+
+def test_the_live_panel_follows_a_run_tick_by_tick_and_shows_the_spliced_branch(tmp_path, monkeypatch):
+    import contextlib
+    import io
+
+    import viser
+
+    from knowledge.policy import PolicyStore
+    from knowledge.proposals import engine_for
+    from trees.cli.demo import VARIANTS
+    from trees.compiler import compile_policy
+    from trees.dumps.cards import RUN_FILLS
+    from trees.runner import DeviatingWorld, RunLog, ShortestPathTeacher, run
+    from trees.studio import live as lives
+
+    monkeypatch.setattr(lives, "TREE_FRAME_S", 0.0)  # draw after every tick (the pace is wall-clock)
+    model = load_model("heater")
+    store = PolicyStore.open(tmp_path, "heater", "anna")
+    for before, aid, after in engine_for(model).transitions(VARIANTS[1][2]):
+        store.teach(before.key, aid, after.key, final=after.is_final(model))
+    profile = store.load()
+    with contextlib.redirect_stdout(io.StringIO()):
+        server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        panel = lives.LiveRun(server)
+        assert not panel.panel.visible
+        panel.start()
+        assert panel.panel.visible
+        cards: list[str] = []
+
+        def watch(tree, world, log):
+            panel(tree, world, log)
+            cards.append(panel.cards.content)
+
+        world = DeviatingWorld(model, ["unknown-state"], known=profile.q)
+        result = run(compile_policy(model, profile), world, RunLog(tmp_path / "run.jsonl"),
+                     teacher=ShortestPathTeacher(), store=store, on_tick=watch)
+        panel.finish()
+    finally:
+        with contextlib.redirect_stdout(io.StringIO()):
+            server.stop()
+    assert result.status == "final"
+    # drawn while it ran: a branch running (blue), then done (green), before the run ended
+    assert len(set(cards)) >= 3 and panel.frames >= len(set(cards))
+    running = f'fill="{RUN_FILLS["running"]}"'
+    assert any(running in c for c in cards) and running not in panel.cards.content
+    assert "ran #1 ✓" not in cards[0] and any("ran #1 ✓" in c for c in cards[:-1])
+    # the branch taught at the deviation, spliced in while the run went on
+    assert not any("spliced in by teaching (" in c for c in cards[:2])
+    assert "spliced in by teaching (inserted)" in panel.cards.content
+    assert "The run has ended" in panel.status.content
+    assert "spliced in by teaching (inserted)" in panel.nodes.content
+    assert panel.timeline.image.shape[1] > 100  # the timeline of the jobs logged
