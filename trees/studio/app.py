@@ -36,6 +36,9 @@ from trees.teaching import Executor, Summary, TeachingSession
 #: Where viser listens unless asked otherwise.
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8080
+#: Least wall-clock time between two pictures of a run's cell [s]: a whole run is drawn, so
+#: fewer pictures than while one action is taught (each costs the browser a WebGL frame).
+RUN_FRAME_S = 1.0
 #: Seconds the page stays served after the session ended, so that it shows the summary [s].
 GOODBYE_S = 1.0
 
@@ -126,7 +129,7 @@ class Studio:
         """The 3D view of a run's own simulated cell (session thread), beside the teaching one."""
         if self.view is None:
             return None
-        return CellView(self.server, world, self.view.status, root="/run")
+        return CellView(self.server, world, self.view.status, root="/run", frame_s=RUN_FRAME_S)
 
     def _run_shown(self, shown: bool) -> None:
         """The run's cell takes the 3D scene over while it runs, then gives it back."""

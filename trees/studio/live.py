@@ -37,7 +37,7 @@ from trees.dumps import (
 from trees.runner import JobRecord, RunLog, RunResult, write_timeline
 
 #: Least wall-clock time between two redraws of the tree while a run ticks [s].
-TREE_FRAME_S = 0.25
+TREE_FRAME_S = 0.5
 #: Least wall-clock time between two redraws of the timeline while a run ticks [s].
 TIMELINE_FRAME_S = 2.0
 #: The panel's tabs: the collapsed tree (one box per state branch), the expanded one, the timeline.
@@ -118,6 +118,7 @@ class LiveRun:
         self.status.content = "Starting the run ..."
         self.cards.content = ""
         self.nodes.content = ""
+        self.timeline.image = np.full((1, 1, 3), 255, dtype=np.uint8)
         self.panel.visible = True
         self.panel.float(**PANEL_BOX)
 

@@ -49,9 +49,9 @@ def _wxyz(xyzw: Any) -> tuple[float, float, float, float]:
 class CellView:
     """The cell of a simulated ``world`` (:class:`skills.simworld.SimWorld`) in a viser
     ``server``'s scene under ``root``, and one line about safety in ``status`` (a Markdown
-    handle)."""
+    handle); while an action runs it redraws at most ``frame_s`` [s] apart."""
 
-    def __init__(self, server: Any, world: Any, status: Any, root: str = "/cell"):
+    def __init__(self, server: Any, world: Any, status: Any, root: str = "/cell", frame_s: float = FRAME_S):
         import yourdfpy
         from viser.extras import ViserUrdf
 
@@ -62,6 +62,7 @@ class CellView:
         self.world = world
         self.status = status
         self._last = 0.0
+        self.frame_s = frame_s
         self._tmp = tempfile.TemporaryDirectory(prefix="cobot-studio-")
         urdf = write_robot_urdf(Path(self._tmp.name), visual=True)
         scene = server.scene
@@ -134,8 +135,8 @@ class CellView:
         self.observe()
 
     def observe(self) -> None:
-        """Draw the world now unless it was drawn less than :data:`FRAME_S` ago."""
-        if time.monotonic() - self._last >= FRAME_S:
+        """Draw the world now unless it was drawn less than ``frame_s`` ago."""
+        if time.monotonic() - self._last >= self.frame_s:
             self.update()
 
     def show(self, visible: bool) -> None:

@@ -1,7 +1,7 @@
 """The studio over the simulated cell: the UR10, the parts, the person, the table and the
 fixture drawn from the same pybullet world, and the safety layer's mode on the page; a run
 started on the page drawn as it goes, its own cell in 3D and its tree live (up to the
-deviation it stops at: the whole run costs more than this module's share of the CI budget;
+deviation it is stopped at: the whole run costs more than this module's share of the CI budget;
 the terminal's and the runner's tests carry whole runs out in the cell)."""
 
 from __future__ import annotations
