@@ -37,7 +37,7 @@ from trees.teaching import Executor, Summary, TeachingSession
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8080
 #: Least wall-clock time between two pictures of a run's cell [s]: a whole run is drawn, so
-#: fewer pictures than while one action is taught (each costs the browser a WebGL frame).
+#: fewer pictures than while one action is taught.
 RUN_FRAME_S = 1.0
 #: Seconds the page stays served after the session ended, so that it shows the summary [s].
 GOODBYE_S = 1.0
