@@ -31,6 +31,9 @@ GRASP_GAP_TOLERANCE_M = 0.004
 GRASP_CLEARANCE_M = 0.01
 #: Sim time allowed for the fingers to close or open [s].
 GRIPPER_TIMEOUT_S = 1.0
+#: A held part that sits more than this [m] from where its grasp put it in the gripper (it was
+#: knocked there, e.g. by a part a person carried past it) is carried by where it sits.
+GRASP_SLIP_TOLERANCE_M = 0.005
 
 
 class PickAndPlace:
@@ -138,16 +141,24 @@ class PickAndPlace:
             return PickPlaceResult(False, "", "not holding a part", None)
         part = self._held[0]
         target = as_vector("bottom_center", bottom_center, 3)
-        release = target + np.array([0.0, 0.0, self._grasp_height(part) + 0.002])
-        above = release + np.array([0.0, 0.0, APPROACH_HEIGHT_M])
         q_now, _ = self.joint_state()
         p_now = (self.T_world_base @ self.kin.fk(q_now))[:3, 3]
+        release = target + self.grip_offset(part, p_now) + np.array([0.0, 0.0, 0.002])
+        above = release + np.array([0.0, 0.0, APPROACH_HEIGHT_M])
         high = max(TRANSFER_HEIGHT_M, p_now[2], above[2])
         lift = np.array([p_now[0], p_now[1], high])
         over = np.array([above[0], above[1], high])
         reports = [(yield from self.move_through_steps([lift, over, above])),
                    (yield from self.move_through_steps(self._line(above, release)))]
         return PickPlaceResult(True, part, "", None, tuple(reports))
+
+    def grip_offset(self, part: str, tcp: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The TCP's position relative to the held ``part``'s bottom centre [m] (the tool
+        points down): the grasp's, unless the part sits more than
+        :data:`GRASP_SLIP_TOLERANCE_M` from it in the gripper; then where it sits."""
+        planned = np.array([0.0, 0.0, self._grasp_height(part)])
+        seated = np.asarray(tcp, dtype=float) - self.part_position(part)
+        return seated if float(np.linalg.norm(seated - planned)) > GRASP_SLIP_TOLERANCE_M else planned
 
     def release_steps(self, retreat_m: float = APPROACH_HEIGHT_M) -> Steps[PickPlaceResult]:
         """Let go of the held part (open the fingers) and retreat ``retreat_m`` [m] upwards."""

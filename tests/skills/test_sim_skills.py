@@ -3,6 +3,7 @@ actions, guards catch what goes wrong, halting stops the robot smoothly."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +15,7 @@ from knowledge.model import load_model
 from knowledge.proposals import engine_for
 from knowledge.recipe import load_recipe
 from skills.behaviours import StepSkill, skill_tree
+from skills.cell.manipulation import GRASP_SLIP_TOLERANCE_M
 from skills.execution import WorldExecutor
 from skills.simworld import SimWorld
 from skills.world import STOPPED
@@ -128,3 +130,25 @@ def test_proposed_actions_succeed_in_the_simulator_as_predicted(prefix: list[str
             outcome = WorldExecutor(world, timeout_s=200.0).execute(start, ENGINE.action(start, aid))
             assert outcome.ok, f"{aid}: {outcome.message}"
             assert outcome.state == ENGINE.apply(start, ENGINE.action(start, aid)), aid
+
+
+def test_a_mount_onto_a_part_the_person_holds_ends_joined_after_the_held_part_was_knocked() -> None:
+    """The robot holds the heater over its place on the table; a slow person then picks the
+    base and carries it past the heater to hold it, knocking the heater some 35 mm down in the
+    gripper.  The mount carries the heater by where it sits and ends joined (a sweep found
+    this: the insert went by the grasp as planned, 35 mm too deep, and no join was seen)."""
+    with SimWorld(MODEL, seed=0) as world:
+        timing = world.human.timing
+        k = 0.72  # a slow person (the sweep's seed 12)
+        world.human.timing = replace(timing, fitts_a=timing.fitts_a / k, fitts_b=timing.fitts_b / k,
+                                     grasp_median=timing.grasp_median / k,
+                                     release_median=timing.release_median / k, align_median=timing.align_median / k)
+        run_actions(world, ["robot:pick_and_hold:heater", "human:pick_and_hold:base"])
+        cell = world.cell
+        tcp = (cell.T_world_base @ cell.kin.fk(cell.joint_state()[0]))[:3, 3]
+        planned = cell._grasp_height("heater")
+        assert float((tcp - cell.part_position("heater"))[2]) > planned + GRASP_SLIP_TOLERANCE_M  # knocked
+        run_actions(world, ["robot+human:mount:heater:base"])
+        rel = cell.part_position("heater") - cell.part_position("base")
+        offset = np.asarray(MODEL.compounds["heater+base"].offset)
+        assert float(np.linalg.norm(rel - offset)) < 0.004, rel  # seated (2 mm set-down height)
