@@ -12,6 +12,7 @@ import pytest
 from knowledge.model import load_model
 from knowledge.policy import PolicyStore, load_policy
 from knowledge.proposals import engine_for
+from knowledge.state import ProcessState
 from trees.cli.demo import VARIANTS
 from trees.compiler import compile_policy
 from trees.runner import (
@@ -25,6 +26,7 @@ from trees.runner import (
     write_report,
 )
 from trees.teaching import Choice, ScriptTeacher, TeachingSession
+from trees.teaching.executors import SymbolicExecutor
 
 MODEL = load_model("heater")
 ENGINE = engine_for(MODEL)
@@ -181,3 +183,17 @@ def test_heater_policy_reaches_the_final_state_in_the_simulated_cell(tmp_path: P
     assert result.status == "final", result.message
     trajectories = result.log.of("trajectory")
     assert trajectories and all(t["peak_velocity_ratio"] <= 1.0 for t in trajectories)
+
+
+def test_the_shortest_path_teacher_says_why_it_quits_in_a_state_with_no_path(tmp_path: Path) -> None:
+    """Both parts held by both agents, not joined (where a mount that missed its join ends):
+    the model proposes nothing there; the teacher quits and the run's message says so."""
+    stuck = ("base@held:human+robot,heater@held:human+robot,ring@table,tray@table"
+             "|human=pick_and_hold,robot=pick_and_hold")
+    session = TeachingSession(MODEL, taught_store(tmp_path), SymbolicExecutor(MODEL),
+                              start=ProcessState.from_key(stuck))
+    teacher = ShortestPathTeacher()
+    assert teacher.choose(session) == Choice("quit")
+    assert teacher.reason == f"no path from {stuck}: the model proposes no action there"
+    fine = TeachingSession(MODEL, taught_store(tmp_path / "again"), SymbolicExecutor(MODEL))
+    assert teacher.choose(fine).kind == "pick" and teacher.reason is None

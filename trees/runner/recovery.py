@@ -141,7 +141,8 @@ class TeachingRecovery:
             except InputError as error:
                 return self._fail("the teacher cannot go on: " + "; ".join(str(d) for d in error.diagnostics))
             if choice.kind == "quit":
-                return self._fail("the teacher quit")
+                why = getattr(self.teacher, "reason", None)
+                return self._fail("the teacher quit" + (f": {why}" if why else ""))
             try:
                 if choice.kind == "pick":
                     assert choice.action is not None

@@ -39,22 +39,28 @@ class ShortestPathTeacher:
     proposals, the first that starts a shortest action sequence to a final state or back to a
     state that the policy knows (so the run rejoins the taught process as soon as it can;
     breadth first over the engine's states, at most ``max_states`` states).  With nothing to
-    reach, it quits."""
+    reach, it quits, and ``reason`` says why (None after a pick)."""
 
     def __init__(self, max_states: int = 20000):
         self.max_states = max_states
+        self.reason: str | None = None
 
     def choose(self, session: TeachingSession) -> Choice:
+        self.reason = None
+        key = session.state.key
         options = session.options()
         if not options:
+            self.reason = f"no path from {key}: the model proposes no action there"
             return Choice("quit")
         goals = rejoining_states(session.engine, session.model, session.profile)
-        goals.discard(session.state.key)
+        goals.discard(key)
         best = shortest_first_steps(session.engine, session.model, session.state,
                                     [o.action for o in options], self.max_states, goals)
         for option in options:
             if option.action.id in best:
                 return Choice("pick", option.action.id)
+        self.reason = (f"no path from {key}: none of its {len(options)} proposed actions leads to a final "
+                       f"state or to a state the policy knows (searched up to {self.max_states} states)")
         return Choice("quit")
 
 
