@@ -187,7 +187,7 @@ def test_heater_policy_reaches_the_final_state_in_the_simulated_cell(tmp_path: P
 
 def test_the_shortest_path_teacher_says_why_it_quits_in_a_state_with_no_path(tmp_path: Path) -> None:
     """Both parts held by both agents, not joined (where a mount that missed its join ends):
-    the model proposes nothing there; the teacher quits and the run's message says so."""
+    the model proposes nothing there; the teacher quits and says why."""
     stuck = ("base@held:human+robot,heater@held:human+robot,ring@table,tray@table"
              "|human=pick_and_hold,robot=pick_and_hold")
     session = TeachingSession(MODEL, taught_store(tmp_path), SymbolicExecutor(MODEL),
@@ -197,3 +197,16 @@ def test_the_shortest_path_teacher_says_why_it_quits_in_a_state_with_no_path(tmp
     assert teacher.reason == f"no path from {stuck}: the model proposes no action there"
     fine = TeachingSession(MODEL, taught_store(tmp_path / "again"), SymbolicExecutor(MODEL))
     assert teacher.choose(fine).kind == "pick" and teacher.reason is None
+
+
+class QuitsWithAReason:
+    reason = "no path from here"
+
+    def choose(self, session: TeachingSession) -> Choice:
+        return Choice("quit")
+
+
+def test_a_teachers_reason_to_quit_ends_up_in_the_runs_message(tmp_path: Path) -> None:
+    result, _, _ = run_with(tmp_path, ["grasp-fail"], QuitsWithAReason())
+    assert (result.status, result.exit_code) == ("failed", 1)
+    assert result.message.endswith("the teacher quit: no path from here"), result.message
