@@ -147,7 +147,8 @@ def test_a_mount_onto_a_part_the_person_holds_ends_joined_after_the_held_part_wa
         cell = world.cell
         tcp = (cell.T_world_base @ cell.kin.fk(cell.joint_state()[0]))[:3, 3]
         planned = cell._grasp_height("heater")
-        assert float((tcp - cell.part_position("heater"))[2]) > planned + GRASP_SLIP_TOLERANCE_M  # knocked
+        assert float((tcp - cell.part_position("heater"))[2]) > planned + GRASP_SLIP_TOLERANCE_M, \
+            "the person's path no longer knocks the heater in the gripper: knock it here another way"
         run_actions(world, ["robot+human:mount:heater:base"])
         rel = cell.part_position("heater") - cell.part_position("base")
         offset = np.asarray(MODEL.compounds["heater+base"].offset)
