@@ -178,3 +178,12 @@ def test_a_proposed_action_is_checked_in_a_fresh_cell() -> None:
 
     result = check_action("heater", [], "human:pick_and_place:base:fixture", seed=0)
     assert (result["ok"], result["message"]) == (True, "") and result["sim_s"] > 0
+
+
+def test_a_robot_moving_while_allowed_no_motion_is_summarised_as_unbounded(tmp_path: Path) -> None:
+    sweep = SweepDir(tmp_path)
+    sweep.start({"input": "p.yaml"})
+    _episode(sweep, 0, "final", [{"event": "trajectory", "t": 1.0, "action": "robot:a", "safety": {
+        "monitor": "tool-point", "time_s": {"stopped": 0.5}, "violations": 1, "max_speed_ratio": 1e9}}], [], 5.0)
+    text = summary_text(summarize(sweep))
+    assert "largest speed / allowed unbounded (the robot moved while the monitor allowed no motion)" in text

@@ -210,7 +210,9 @@ def summary_text(summary: Mapping[str, Any], *, max_rows: int = 15) -> str:
         worst = safety["worst_speed_ratio"]
         lines.append(f"safety violations (control periods above the allowed speed or contact force): "
                      f"{safety['violations']} in {safety['violating_trajectories']} of {safety['records']} "
-                     f"trajectories; largest speed / allowed {safety['max_speed_ratio']:.3f}"
+                     f"trajectories; largest speed / allowed "
+                     + (f"{safety['max_speed_ratio']:.3f}" if safety["max_speed_ratio"] < 1e9
+                        else "unbounded (the robot moved while the monitor allowed no motion)")
                      + (f" (seed {worst['seed']}, {worst['action']})" if worst else ""))
     sep = safety["min_separation_m"]
     lines.append(f"trajectory limit violations (peak velocity or acceleration ratio above 1): "
