@@ -80,7 +80,7 @@ def test_piped_numbers_undo_why_and_quit(monkeypatch, capsys, tmp_path: Path) ->
     assert "5  robot+human  handover and place ring -> fixture       -/-  2\n" in out
     assert "the process is complete (final state)" in out
     assert out.endswith(
-        "taught 5 steps with 7 clicks (6 picks, 1 undo, 0 final marks); the process is complete\n"
+        "taught 5 steps with 7 clicks (6 picks, 1 undo, 0 final marks)\nthe process is complete\n"
         f"policy saved to {path}\n")
     assert greedy_rollout(path) == RECIPE
 
@@ -90,7 +90,7 @@ def test_end_of_input_quits_and_final_marks_are_undone(monkeypatch, capsys, tmp_
                                str(tmp_path), "--no-sim", stdin="4\nf\nu\n")
     assert status == 0
     assert "  marked final\n" in out and "  undone: the final mark\n" in out
-    assert out.endswith("taught 1 step with 3 clicks (1 pick, 1 undo, 1 final mark); the process is not "
+    assert out.endswith("taught 1 step with 3 clicks (1 pick, 1 undo, 1 final mark)\nthe process is not "
                         f"complete\npolicy saved to {policy_path(tmp_path, 'heater', 'anna')}\n")
     profile = load_policy(policy_path(tmp_path, "heater", "anna"))
     assert profile.final == set() and [st.action for st in profile.episodes[0].steps] == RECIPE[:1]
@@ -101,7 +101,7 @@ def test_nothing_taught_writes_no_file(monkeypatch, capsys, tmp_path: Path) -> N
     status, out, _ = run_teach(monkeypatch, capsys, "heater", "--user", "anna", "--policies",
                                str(tmp_path / "p"), "--no-sim", stdin="q\n")
     assert status == 0
-    assert out.endswith("taught 0 steps with 0 clicks (0 picks, 0 undos, 0 final marks); the process is "
+    assert out.endswith("taught 0 steps with 0 clicks (0 picks, 0 undos, 0 final marks)\nthe process is "
                         f"not complete\nnothing taught; no policy file written ({tmp_path / 'p' / 'heater.anna.policy.yaml'})\n")
 
 

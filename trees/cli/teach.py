@@ -260,7 +260,8 @@ def summary_text(summary: Summary) -> str:
         "",
         f"taught {n(summary.steps, 'step')} with {n(summary.clicks, 'click')} "
         f"({n(summary.picks, 'pick')}, {n(summary.undos, 'undo')}, {n(summary.finals, 'final mark')}"
-        + (f", {n(summary.failures, 'failed execution')}" if summary.failures else "") + f"); {done}",
+        + (f", {n(summary.failures, 'failed execution')}" if summary.failures else "") + ")",
+        done,
     ]
     if summary.saved:
         lines.append(f"policy saved to {summary.path}")

@@ -266,8 +266,8 @@ def test_teach_the_heater_by_clicking(heater: RunningStudio, browser: Any, shots
     page.click("Quit")
     page.wait_for("Session ended")
     assert heater.wait() == 0
-    heater.read_until(r"taught 5 steps with 7 clicks \(6 picks, 1 undo, 0 final marks\); "
-                      r"the process is complete")
+    heater.read_until(r"taught 5 steps with 7 clicks \(6 picks, 1 undo, 0 final marks\)")
+    heater.read_until(r"^the process is complete\s*$")
     profile = load_policy(policies / "heater.anna.policy.yaml")
     model = load_model("heater")
     state = TeachingSession(model, reference.store, SymbolicExecutor(model)).state
