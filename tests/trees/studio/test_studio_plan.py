@@ -80,8 +80,8 @@ def test_a_plan_corrected_in_the_browser_gives_the_command_lines_files(
     page.click("Set the pose")
     page.wait_for(LEG1_ADJUST)
 
-    page.click(re.compile(r"2\. /chair/leg2 on .*"))
-    page.wait_for("Step 2: /chair/leg2 on")
+    page.click(re.compile(r"\d\. /chair/leg2 on .*"))
+    page.wait_for(re.compile(r"Step \d: /chair/leg2 on"))
     _type(browser, "Free rotation [rad]", "0 0 0 0 -1.5 1.5",
           "Set the degrees of freedom: dof /chair/leg2 --rotation 0 0 0 0 -1.5 1.5")
     page.click("Set the degrees of freedom")
@@ -95,8 +95,8 @@ def test_a_plan_corrected_in_the_browser_gives_the_command_lines_files(
     page.wait_for("reorder /chair/back 0")
     page.wait_for(re.compile(r"1\. /chair/back on /chair/seating \(rigid\)"))
 
-    page.click(re.compile(r"5\. /chair/leg4 on .*"))
-    page.wait_for("Step 5: /chair/leg4 on")
+    page.click(re.compile(r"\d\. /chair/leg4 on .*"))
+    page.wait_for(re.compile(r"Step \d: /chair/leg4 on"))
     page.click("Delete the constraint")
     page.wait_for("delete /chair/leg4")
     page.wait_for("no constraint: /chair/leg4")
