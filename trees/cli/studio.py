@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from knowledge.errors import Diagnostic, UsageError
 from knowledge.model import Model
@@ -103,17 +103,31 @@ def run_plan(files: Files, args: argparse.Namespace) -> int:
     from trees.studio.plan_app import PlanStudio
 
     studio = PlanStudio(files, host=args.host, port=args.port)
-    url = studio.start()
-    if args.host not in ("127.0.0.1", "localhost", "::1"):
-        print(f"cobot studio: WARNING: listening on {args.host}: anyone on the network who has "
-              "the link can change this plan", file=sys.stderr)
-    print(f"cobot studio: correcting {files.plan}; edits appended to {files.log}", flush=True)
-    print(f"open {url}", flush=True)
-    words = studio.wait()
-    if studio.interrupted:
-        print("cobot studio: interrupted (every edit was written when it was made)", flush=True)
+    words = _serve(studio, args.host, can="change this plan",
+                   doing=f"correcting {files.plan}; edits appended to {files.log}",
+                   interrupted="interrupted (every edit was written when it was made)")
     print(f"cobot studio: {words}", flush=True)
     return 0
+
+
+#: The addresses that serve this machine only (any other one gets a warning).
+LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
+
+
+def _serve(studio: Any, host: str, *, can: str, doing: str, interrupted: str) -> Any:
+    """Start ``studio``, say what it does and where (warning that anyone who has the link
+    ``can`` do that when it listens beyond this machine), and wait until it ends; what its
+    ``wait()`` returns."""
+    url = studio.start()
+    if host not in LOCAL_HOSTS:
+        print(f"cobot studio: WARNING: listening on {host}: anyone on the network who has "
+              f"the link can {can}", file=sys.stderr)
+    print(f"cobot studio: {doing}", flush=True)
+    print(f"open {url}", flush=True)
+    result = studio.wait()
+    if studio.interrupted:
+        print(f"cobot studio: {interrupted}", flush=True)
+    return result
 
 
 def resolve(args: argparse.Namespace) -> tuple[Model, str, Path]:
@@ -178,14 +192,8 @@ def run(args: argparse.Namespace) -> int:
     except BaseException:  # e.g. a bad policy file: reported by the caller
         studio.stop()
         raise
-    url = studio.start()
-    if args.host not in ("127.0.0.1", "localhost", "::1"):
-        print(f"cobot studio: WARNING: listening on {args.host}: anyone on the network who has "
-              "the link can teach this robot", file=sys.stderr)
-    print(f"cobot studio: teaching {model.name} as {teacher} ({session.path})", flush=True)
-    print(f"open {url}", flush=True)
-    summary = studio.wait()
-    if studio.interrupted:
-        print("cobot studio: interrupted; the session has ended (every step was saved)", flush=True)
+    summary = _serve(studio, args.host, can="teach this robot",
+                     doing=f"teaching {model.name} as {teacher} ({session.path})",
+                     interrupted="interrupted; the session has ended (every step was saved)")
     print(summary_text(summary), flush=True)
     return 0

@@ -11,8 +11,6 @@ interrupted, which ends the session the same way: every step was saved when it w
 from __future__ import annotations
 
 import os
-import threading
-import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -21,33 +19,28 @@ import filelock
 
 from knowledge.model import Model
 from knowledge.policy import PolicyStore, load_others, policy_path
-from trees.studio import gate as gates
-from trees.studio import server as servers
-from trees.studio.clients import TEACHING_TEXT, WATCHING_TEXT, Control
+from trees.studio.clients import TEACHING_TEXT, WATCHING_TEXT
 from trees.studio.confirm import BrowserConfirm
 from trees.studio.deviation import PageTeacher
 from trees.studio.live import LiveRun
 from trees.studio.runs import RunPanel
 from trees.studio.scene import CellView
+from trees.studio.server import DEFAULT_HOST, DEFAULT_PORT, GOODBYE_S, Served
 from trees.studio.teach import TeachPanel
-from trees.studio.worker import SessionThread
 from trees.teaching import Executor, Summary, TeachingSession
 
-#: Where viser listens unless asked otherwise.
-DEFAULT_HOST = "127.0.0.1"
-DEFAULT_PORT = 8080
+__all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "GOODBYE_S", "PolicyBusy", "Studio"]
+
 #: Least wall-clock time between two pictures of a run's cell [s]: a whole run is drawn, so
 #: fewer pictures than while one action is taught.
 RUN_FRAME_S = 1.0
-#: Seconds the page stays served after the session ended, so that it shows the summary [s].
-GOODBYE_S = 1.0
 
 
 class PolicyBusy(Exception):
     """The policy file is being taught elsewhere (its lock is held)."""
 
 
-class Studio:
+class Studio(Served):
     """One teaching session of ``teacher`` on ``model``, served to browsers.
 
     ``make_executor()`` builds the executor on the session thread (the simulated cell lives
@@ -58,26 +51,17 @@ class Studio:
     def __init__(self, model: Model, teacher: str, policies: str | os.PathLike[str],
                  make_executor: Callable[[], Executor], *, host: str = DEFAULT_HOST,
                  port: int = DEFAULT_PORT, confirm: BrowserConfirm | None = None):
+        super().__init__(host, port)
         self.model = model
         self.teacher = teacher
         self.policies = Path(policies)
         self.make_executor = make_executor
         self.confirm = confirm
-        self.host = host
-        self.port = port
-        self.token = gates.new_token()
-        self.gate = gates.Gate(self.token)
-        self.worker = SessionThread()
-        self.control = Control()
         self.session: TeachingSession | None = None
-        self.server: Any = None
         self.panel: TeachPanel | None = None
         self.summary: Summary | None = None
-        self._ended = threading.Event()
-        self._banners: dict[int, Any] = {}
         self.view: CellView | None = None
         self.page_teacher: PageTeacher | None = None
-        self.interrupted = False
 
     # -- start -----------------------------------------------------------------------------------
 
@@ -100,10 +84,7 @@ class Studio:
     def start(self) -> str:
         """Start serving; returns the link to open (with its token)."""
         assert self.session is not None, "open_session() first"
-        server = servers.open_server(self.gate, self.host, self.port)
-        self.server = server
-        server.on_client_connect(self._connected)
-        server.on_client_disconnect(self._disconnected)
+        server = self._serve(TEACHING_TEXT, WATCHING_TEXT)
         gui = server.gui
         gui.add_markdown(f"### {self.model.title or self.model.name}\n\nTeacher **{self.teacher}**: "
                          f"`{self.session.path}`")
@@ -116,10 +97,13 @@ class Studio:
             self.panel.watchers.append(self.view.update)
         self.page_teacher = PageTeacher(gui, self.control)
         self.live = LiveRun(server, self._run_view, self._run_shown)
+        # a step taught after a run: the teaching cell takes the 3D view back from the run's
+        self.panel.watchers.append(self.live.drop_view)
         self.runs = RunPanel(gui, self.session, self.worker, self.control, self.page_teacher,
-                             symbolic=not hasattr(world, "cell"), live=self.live)
+                             symbolic=not hasattr(world, "cell"), live=self.live,
+                             hold=self.panel.hold)
         self.worker.call(self.panel.refresh)
-        return servers.link(self.host, server, self.token)
+        return self.link()
 
     def _draw_cell(self, server: Any, world: Any) -> CellView:
         status = server.gui.add_markdown("", order=-0.5)
@@ -129,7 +113,8 @@ class Studio:
         """The 3D view of a run's own simulated cell (session thread), beside the teaching one."""
         if self.view is None:
             return None
-        return CellView(self.server, world, self.view.status, root="/run", frame_s=RUN_FRAME_S)
+        return CellView(self.server, world, self.view.status, root="/run", frame_s=RUN_FRAME_S,
+                        keep_last=True)  # its last picture stays after the run
 
     def _run_shown(self, shown: bool) -> None:
         """The run's cell takes the 3D scene over while it runs, then gives it back."""
@@ -137,19 +122,6 @@ class Studio:
             self.view.show(not shown)
             if not shown:
                 self.view.update()
-
-    # -- browsers --------------------------------------------------------------------------------
-
-    def _connected(self, client: Any) -> None:
-        teaching = self.control.connect(client.client_id)
-        self._banners[client.client_id] = client.gui.add_markdown(
-            _banner(teaching), order=-1.0)
-
-    def _disconnected(self, client: Any) -> None:
-        self._banners.pop(client.client_id, None)
-        now = self.control.disconnect(client.client_id)
-        if now is not None and now in self._banners:
-            self._banners[now].content = _banner(True)
 
     # -- end -------------------------------------------------------------------------------------
 
@@ -170,8 +142,7 @@ class Studio:
         """Block until the session has ended in the browser; Ctrl-C ends it here, as Quit
         does (``interrupted`` is then True)."""
         try:
-            while not self._ended.wait(0.5):
-                pass
+            self._wait_ended()
         except KeyboardInterrupt:
             self.interrupted = True
             if self.page_teacher is not None:
@@ -185,15 +156,3 @@ class Studio:
     def _interrupt(self) -> None:
         if self.session is not None and not self.session.closed and self.panel is not None:
             self.panel.finish(self.session.quit())
-
-    def stop(self) -> None:
-        if self.server is not None:
-            self.server.flush()
-            time.sleep(GOODBYE_S)  # let the browsers show the summary before the page goes
-            servers.stop(self.server)
-            self.server = None
-        self.worker.close()
-
-
-def _banner(teaching: bool) -> str:
-    return f"**{TEACHING_TEXT if teaching else WATCHING_TEXT}**"

@@ -14,7 +14,7 @@ import threading
 import time
 from typing import Any
 
-from trees.studio.clients import WATCHING_TEXT, Control
+from trees.studio.clients import Control
 
 
 class BrowserConfirm:
@@ -40,11 +40,8 @@ class BrowserConfirm:
         self._buttons = [done, failed]
 
     def _clicked(self, event: Any, ok: bool) -> None:
-        client = event.client
-        if client is not None and self.control is not None and not self.control.may_act(client.client_id):
-            client.add_notification("Watching", WATCHING_TEXT, auto_close_seconds=8.0)
-            return
-        self.answer(ok)
+        if self.control is None or not self.control.refused(event):
+            self.answer(ok)
 
     def answer(self, ok: bool) -> None:
         """The person's answer to the step announced now (ignored when none is)."""

@@ -5,7 +5,10 @@ session in the perceived state and asks its teacher (``choose(session) -> Choice
 asks a person at a terminal or a script.  :class:`PageTeacher` shows that session's state,
 its ranked proposals as buttons, *Why not?* and *Stop the run*, and waits for the teaching
 browser's click.  The run (and so this wait) is on the session thread; the clicks arrive on
-viser's threads through a queue.  Undo is not offered: the runner refuses it while running
+viser's threads through a queue.  *Stop the run* ends the run: the runner fails the branch
+that deviated, and any other deviation that follows from it in the same run (e.g. the robot's
+branch waiting for the person's, which failed) is answered with the same quit, not asked
+again.  Undo is not offered: the runner refuses it while running
 (the cell cannot be put back) and the page shows that refusal if it comes.
 """
 
@@ -16,8 +19,12 @@ from typing import Any
 
 from trees.cli.teach import event_text
 from trees.studio import text
-from trees.studio.clients import WATCHING_TEXT, Control
+from trees.studio.clients import Control
+from trees.studio.teach import proposal_buttons, remove_buttons
 from trees.teaching import Choice, Event, SessionError, TeachingSession
+
+#: Why the page's teacher quit, in the run's report.
+STOPPED_TEXT = "the run was stopped on the page"
 
 
 class PageTeacher:
@@ -38,38 +45,53 @@ class PageTeacher:
         self.stop_button.on_click(self._clicked(Choice("quit")))
         self.buttons: list[Any] = []
         self.asked = 0  #: how many times a choice was asked
+        self.stopped = False  #: Stop was pressed in this run: it ends, no step is asked again
+        self.reason: str | None = None  #: why the teacher quit (the run's report says it)
 
     def _clicked(self, choice: Choice) -> Any:
         def clicked(event: Any) -> None:
-            client = event.client
-            if client is not None and not self.control.may_act(client.client_id):
-                client.add_notification("Watching", WATCHING_TEXT, auto_close_seconds=8.0)
-                return
-            self._choices.put(choice)
+            if not self.control.refused(event):
+                self._choices.put(choice)
 
         return clicked
 
     def cancel(self) -> None:
         """End the wait (the studio is closing): the run's teacher quits."""
+        self.stopped = True
         self._choices.put(Choice("quit"))
 
+    def begin(self) -> None:
+        """A run starts: nothing clicked before it counts, and it has not been stopped."""
+        self.stopped = False
+        self.reason = None
+        self._drain()
+
+    def _drain(self) -> None:
+        while True:
+            try:
+                self._choices.get_nowait()
+            except queue.Empty:
+                return
+
     def choose(self, session: TeachingSession) -> Choice:
+        if self.stopped:  # Stop ends the run: a later deviation of it is not asked about
+            return Choice("quit")
         self.asked += 1
-        for button in self.buttons:
-            button.remove()
-        self.buttons = []
-        with self.box:
-            for option in session.options():
-                button = self.gui.add_button(text.button_label(option))
-                button.on_click(self._clicked(Choice("pick", option.action.id)))
-                self.buttons.append(button)
+        self._drain()  # clicks that came before this deviation's buttons were shown
+        remove_buttons(self.buttons)
+        self.buttons = proposal_buttons(self.gui, self.box, session,
+                                        lambda action: self._clicked(Choice("pick", action)))
         self.status.content = "**The run has left the taught path.** " + text.status(session)
         self.folder.visible = True
         choice = self._choices.get()
+        if self.stopped:
+            choice = Choice("quit")
+        if choice.kind == "quit":
+            self.stopped = True
+            self.reason = STOPPED_TEXT
         if choice.kind in ("pick", "quit"):
             self.folder.visible = False
-            for button in self.buttons:
-                button.remove()
+            remove_buttons(self.buttons)
             self.buttons = []
         return choice
 

@@ -82,7 +82,8 @@ class LiveRun:
 
     ``make_view(world)`` draws a simulated ``world`` in 3D and returns its view (with
     ``update()``, ``close()`` and ``remove()``), or None; ``on_view(shown)`` is told when the
-    run's view takes over the 3D scene and when it gives it back.
+    run's view takes over the 3D scene and when it gives it back (at the next run, or when
+    :meth:`drop_view` is called because teaching goes on).
     """
 
     def __init__(self, server: Any, make_view: Callable[[Any], Any] | None = None,
@@ -100,9 +101,12 @@ class LiveRun:
         self.on_view = on_view
         self._tmp = tempfile.TemporaryDirectory(prefix="cobot-studio-live-")
         self.frames = 0  #: how many times the tree was drawn in this run
+        #: The last run's view, kept in the scene as the run left its cell (see :meth:`finish`).
+        self.kept: Any = None
         self.reset()
 
     def reset(self) -> None:
+        self.drop_view()
         self.tree: py_trees.behaviour.Behaviour | None = None
         self.log: RunLog | None = None
         self.world: Any = None
@@ -150,9 +154,14 @@ class LiveRun:
         records = list(self.log.records)
         svg, text = tree_texts(self.tree, records)
         t = float(records[-1]["t"]) if records else 0.0
-        where = "; the 3D view shows the run's own cell" if self.view is not None else ""
+        if self.view is None:
+            where = ""
+        elif running:
+            where = "; the 3D view shows the run's own cell"
+        else:
+            where = "; the 3D view shows its cell as the run left it, until the next run or step taught"
         self.status.content = (f"**Running**, at {t:.2f} s of simulated time{where}" if running
-                               else f"**The run has ended**, at {t:.2f} s")
+                               else f"**The run has ended**, at {t:.2f} s{where}")
         self.cards.content = (f'<div style="overflow:auto;max-height:100%">{svg}</div>' if svg
                               else "<p>Not a compiled policy: see Every node.</p>")
         self.nodes.content = f"```text\n{text.rstrip()}\n```"
@@ -183,19 +192,27 @@ class LiveRun:
         self.draw_tree()
 
     def finish(self) -> None:
-        """The run has ended (session thread): the last drawing; the run's world is closed, so
-        its 3D view gives the scene back to the teaching cell."""
+        """The run has ended (session thread): the last drawing.  The run's 3D view stays in
+        the scene as the run left the cell (its world is closed: it is no longer redrawn)
+        until the next run starts or teaching goes on (:meth:`drop_view`)."""
         self._drawn = self._timed = -1
         if self.tree is None:
             self.status.content = "The run did not start."
         self.draw_tree(running=False)
         self.draw_timeline(running=False)
         if self.view is not None:
-            self.view.remove()
-            self.view = None
+            self.view.flush()  # the cell as the run's last tick left it (its world is closed)
+            self.view.close()
+            self.kept, self.view = self.view, None
+        self.world = None
+
+    def drop_view(self) -> None:
+        """Take the last run's cell out of the scene; the teaching cell is shown again."""
+        if self.kept is not None:
+            self.kept.remove()
+            self.kept = None
             if self.on_view is not None:
                 self.on_view(False)
-        self.world = None
 
     def close(self) -> None:
         self._tmp.cleanup()

@@ -8,55 +8,26 @@ the person pressed Finish (or Ctrl-C was pressed: every edit was written when it
 
 from __future__ import annotations
 
-import threading
-import time
-from typing import Any
-
-from trees.studio import gate as gates
-from trees.studio import server as servers
-from trees.studio.app import DEFAULT_HOST, DEFAULT_PORT, GOODBYE_S
-from trees.studio.clients import Control
 from trees.studio.plan_commands import Files
 from trees.studio.plans import PLAN_EDITING_TEXT, PLAN_WATCHING_TEXT, PlanPanel
-from trees.studio.worker import SessionThread
+from trees.studio.server import DEFAULT_HOST, DEFAULT_PORT, Served
 
 
-class PlanStudio:
+class PlanStudio(Served):
     """The plan screen for ``files``, served to browsers."""
 
     def __init__(self, files: Files, *, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT):
+        super().__init__(host, port)
         self.files = files
-        self.host = host
-        self.port = port
-        self.token = gates.new_token()
-        self.gate = gates.Gate(self.token)
-        self.worker = SessionThread()
-        self.control = Control()
-        self.server: Any = None
         self.panel: PlanPanel | None = None
         self.words = ""
-        self.interrupted = False
-        self._ended = threading.Event()
-        self._banners: dict[int, Any] = {}
 
     def start(self) -> str:
         """Start serving; returns the link to open (with its token)."""
-        server = self.server = servers.open_server(self.gate, self.host, self.port)
-        server.on_client_connect(self._connected)
-        server.on_client_disconnect(self._disconnected)
+        server = self._serve(PLAN_EDITING_TEXT, PLAN_WATCHING_TEXT)
         self.panel = self.worker.call(PlanPanel, server, self.files, self.worker, self.control, self._finished)
         self.worker.call(self.panel.refresh)
-        return servers.link(self.host, server, self.token)
-
-    def _connected(self, client: Any) -> None:
-        editing = self.control.connect(client.client_id)
-        self._banners[client.client_id] = client.gui.add_markdown(_banner(editing), order=-1.0)
-
-    def _disconnected(self, client: Any) -> None:
-        self._banners.pop(client.client_id, None)
-        now = self.control.disconnect(client.client_id)
-        if now is not None and now in self._banners:
-            self._banners[now].content = _banner(True)
+        return self.link()
 
     def _finished(self, words: str) -> None:
         self.words = words
@@ -65,8 +36,7 @@ class PlanStudio:
     def wait(self) -> str:
         """Block until Finish was pressed on the page (or Ctrl-C here); the closing words."""
         try:
-            while not self._ended.wait(0.5):
-                pass
+            self._wait_ended()
         except KeyboardInterrupt:
             self.interrupted = True
             if self.panel is not None:
@@ -74,15 +44,3 @@ class PlanStudio:
         finally:
             self.stop()
         return self.words
-
-    def stop(self) -> None:
-        if self.server is not None:
-            self.server.flush()
-            time.sleep(GOODBYE_S)
-            servers.stop(self.server)
-            self.server = None
-        self.worker.close()
-
-
-def _banner(editing: bool) -> str:
-    return f"**{PLAN_EDITING_TEXT if editing else PLAN_WATCHING_TEXT}**"

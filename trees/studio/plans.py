@@ -288,10 +288,7 @@ class PlanPanel:
 
     def _command(self, kind: str, child: str | None = None) -> Callable[[Any], None]:
         def clicked(event: Any) -> None:
-            client = event.client
-            if client is not None and not self.control.may_act(client.client_id):
-                client.add_notification("Watching", PLAN_WATCHING_TEXT, auto_close_seconds=8.0)
-                return
-            self.worker.submit(self.run, kind, child)
+            if not self.control.refused(event, PLAN_WATCHING_TEXT):
+                self.worker.submit(self.run, kind, child)
 
         return clicked

@@ -31,7 +31,7 @@ import numpy as np
 from knowledge.errors import InputError
 from trees import runner
 from trees.cli import run as run_command
-from trees.studio.clients import WATCHING_TEXT, Control
+from trees.studio.clients import Control
 from trees.studio.deviation import PageTeacher
 from trees.studio.live import LiveRun
 from trees.studio.worker import SessionThread
@@ -80,12 +80,16 @@ def run_folder(policy: Path, seed: int, deviation: str) -> Path:
 
 
 class RunPanel:
-    """The run controls in viser's GUI ``gui``; ``symbolic`` runs without the simulator."""
+    """The run controls in viser's GUI ``gui``; ``symbolic`` runs without the simulator.
+
+    ``hold(True)`` is called when a run starts and ``hold(False)`` when it has ended: the
+    teaching screen's commands wait for the run (they would be carried out only after it)."""
 
     def __init__(self, gui: Any, session: TeachingSession, worker: SessionThread,
                  control: Control, page_teacher: PageTeacher, *, symbolic: bool,
-                 live: LiveRun | None = None):
+                 live: LiveRun | None = None, hold: Callable[[bool], None] | None = None):
         self.session = session
+        self.hold = hold
         self.live_run = live
         self.worker = worker
         self.control = control
@@ -118,11 +122,7 @@ class RunPanel:
                                f"teacher **{self.teacher}**")
 
     def _allowed(self, event: Any) -> bool:
-        client = event.client
-        if client is not None and not self.control.may_act(client.client_id):
-            client.add_notification("Watching", WATCHING_TEXT, auto_close_seconds=8.0)
-            return False
-        return True
+        return not self.control.refused(event)
 
     def _choose(self, event: Any) -> None:
         if self._allowed(event):
@@ -168,6 +168,9 @@ class RunPanel:
         args = run_command.parse_args(argv)  # cobot run's own defaults for everything else
         self.lines: list[str] = []
         self.live.content = ""
+        self.page_teacher.begin()
+        if self.hold is not None:
+            self.hold(True)
         if self.live_run is not None:
             self.live_run.start()
         try:
@@ -182,6 +185,8 @@ class RunPanel:
             self.start.disabled = False
             if self.live_run is not None:
                 self.live_run.finish()
+            if self.hold is not None:
+                self.hold(False)
         self.live.content = self._live_text(finished=True)
         verdict = "the final state was reached" if status == 0 else "the final state was not reached"
         report = (out / "report.txt").read_text()

@@ -49,9 +49,11 @@ def _wxyz(xyzw: Any) -> tuple[float, float, float, float]:
 class CellView:
     """The cell of a simulated ``world`` (:class:`skills.simworld.SimWorld`) in a viser
     ``server``'s scene under ``root``, and one line about safety in ``status`` (a Markdown
-    handle); while an action runs it redraws at most ``frame_s`` [s] apart."""
+    handle); while an action runs it redraws at most ``frame_s`` [s] apart (``keep_last``:
+    see :meth:`observe`)."""
 
-    def __init__(self, server: Any, world: Any, status: Any, root: str = "/cell", frame_s: float = FRAME_S):
+    def __init__(self, server: Any, world: Any, status: Any, root: str = "/cell", frame_s: float = FRAME_S,
+                 *, keep_last: bool = False):
         import yourdfpy
         from viser.extras import ViserUrdf
 
@@ -62,7 +64,9 @@ class CellView:
         self.world = world
         self.status = status
         self._last = 0.0
+        self._pending: tuple[Any, ...] | None = None  #: read, not drawn yet (see :meth:`observe`)
         self.frame_s = frame_s
+        self.keep_last = keep_last
         self._tmp = tempfile.TemporaryDirectory(prefix="cobot-studio-")
         urdf = write_robot_urdf(Path(self._tmp.name), visual=True)
         scene = server.scene
@@ -135,33 +139,53 @@ class CellView:
         self.observe()
 
     def observe(self) -> None:
-        """Draw the world now unless it was drawn less than ``frame_s`` ago."""
+        """Draw the world now unless it was drawn less than ``frame_s`` ago; then, with
+        ``keep_last``, it is only read, so that :meth:`flush` can still draw it once the world
+        is gone (reading costs about 0.1 ms, drawing 2.4 ms)."""
         if time.monotonic() - self._last >= self.frame_s:
             self.update()
+        elif self.keep_last:
+            self._pending = self._read()
+
+    def flush(self) -> None:
+        """Draw the world as last read, if that was not drawn yet (its world may be closed)."""
+        if self._pending is not None:
+            self._draw(self._pending)
 
     def show(self, visible: bool) -> None:
         self.root.visible = visible
 
     def update(self) -> None:
         """Draw the world as it is now (on the session thread, where the world lives)."""
-        self._last = time.monotonic()
+        self._draw(self._read())
+
+    def _read(self) -> tuple[Any, ...]:
         world = self.world
+        cfg = self._cfg.copy()
         q, _ = world.cell.joint_state()
         for i, value in zip(self._arm, q, strict=True):
-            self._cfg[i] = float(value)
+            cfg[i] = float(value)
         half = float(world.cell.finger_gap()) / 2.0
         for i in self._fingers:
-            self._cfg[i] = half
+            cfg[i] = half
+        parts = {name: world.parts.pose(name) for name in self.parts}
+        points = {name: p for name, p in world.human.points().items() if name in self.points}
+        return cfg, parts, points, self.safety_line()
+
+    def _draw(self, read: tuple[Any, ...]) -> None:
+        self._last = time.monotonic()
+        self._pending = None
+        cfg, parts, points, safety = read
+        self._cfg = cfg
         with self.server.atomic():
-            self.robot.update_cfg(self._cfg)
-            for name, handle in self.parts.items():
-                position, orientation = world.parts.pose(name)
+            self.robot.update_cfg(cfg)
+            for name, (position, orientation) in parts.items():
+                handle = self.parts[name]
                 handle.position = tuple(float(v) for v in position)
                 handle.wxyz = _wxyz(orientation)
-            for name, p in world.human.points().items():
-                if name in self.points:
-                    self.points[name].position = tuple(float(v) for v in p)
-        self.status.content = self.safety_line()
+            for name, p in points.items():
+                self.points[name].position = tuple(float(v) for v in p)
+        self.status.content = safety
 
     def safety_line(self) -> str:
         """The safety layer's mode and the separation against the protective distance."""

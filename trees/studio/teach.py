@@ -14,9 +14,13 @@ from typing import Any
 
 from trees.cli.teach import event_text, summary_text
 from trees.studio import text
-from trees.studio.clients import WATCHING_TEXT, Control
+from trees.studio.clients import Control
 from trees.studio.worker import SessionThread
 from trees.teaching import Event, SessionError, StepResult, Summary, TeachingSession
+
+#: The answer to a teaching command given while a run started on the page goes.
+RUN_GOING_TEXT = ("A run is going: teaching goes on when it has ended (at a deviation, "
+                  "teach the step in the run's own panel).")
 
 
 class TeachPanel:
@@ -51,6 +55,8 @@ class TeachPanel:
         self.final_button.on_click(self._command("final"))
         self.quit_button.on_click(self._command("quit"))
         self.busy = False
+        #: A run started on the page is going: the commands wait for it (:meth:`hold`).
+        self.held = False
         #: Called after every command (on the session thread), e.g. to redraw the cell.
         self.watchers: list[Callable[[], None]] = []
 
@@ -59,14 +65,9 @@ class TeachPanel:
     def refresh(self) -> None:
         """Show the session's current state and proposals (session thread)."""
         session = self.session
-        for button in self.option_buttons:
-            button.remove()
-        self.option_buttons = []
-        with self.choices:
-            for option in session.options():
-                button = self.gui.add_button(text.button_label(option))
-                button.on_click(self._command("pick", option.action.id))
-                self.option_buttons.append(button)
+        remove_buttons(self.option_buttons)
+        self.option_buttons = proposal_buttons(self.gui, self.choices, session,
+                                               lambda action: self._command("pick", action))
         self.table.content = text.options_table(session)
         self.tree.content = text.tree(session)
         # the state last: a browser that shows the new state already has its new buttons
@@ -115,13 +116,19 @@ class TeachPanel:
 
     def finish(self, summary: Summary) -> None:
         """The session has ended: say so and leave nothing to click (session thread)."""
-        for button in self.option_buttons:
-            button.remove()
+        remove_buttons(self.option_buttons)
         self.option_buttons = []
         self.table.content = ""
         self._enable(False)
         self.message.content = "**Session ended.**\n\n" + summary_text(summary).strip().replace("\n", "\n\n")
         self.on_quit(summary)
+
+    def hold(self, running: bool) -> None:
+        """A run started on the page (``running``) or ended: the commands are disabled while
+        it goes, so that no choice is queued behind the run (session thread)."""
+        self.held = running
+        if not self.session.closed:
+            self._enable(not running)
 
     def _enable(self, enabled: bool) -> None:
         self.busy = not enabled
@@ -133,10 +140,30 @@ class TeachPanel:
 
     def _command(self, kind: str, action: str | None = None) -> Callable[[Any], None]:
         def clicked(event: Any) -> None:
-            client = event.client
-            if client is not None and not self.control.may_act(client.client_id):
-                client.add_notification("Watching", WATCHING_TEXT, auto_close_seconds=8.0)
+            if self.control.refused(event):
+                return
+            if self.held:  # a click that reached the server before the buttons were disabled
+                if event.client is not None:
+                    event.client.add_notification("A run is going", RUN_GOING_TEXT, auto_close_seconds=8.0)
                 return
             self.worker.submit(self.run, kind, action)
 
         return clicked
+
+
+def proposal_buttons(gui: Any, folder: Any, session: TeachingSession,
+                     on_pick: Callable[[str], Callable[[Any], None]]) -> list[Any]:
+    """A button in viser's ``folder`` for each of ``session``'s proposals, in rank order;
+    ``on_pick(action id)`` is the button's click handler."""
+    buttons = []
+    with folder:
+        for option in session.options():
+            button = gui.add_button(text.button_label(option))
+            button.on_click(on_pick(option.action.id))
+            buttons.append(button)
+    return buttons
+
+
+def remove_buttons(buttons: list[Any]) -> None:
+    for button in buttons:
+        button.remove()

@@ -225,7 +225,12 @@ def test_teach_the_heater_by_clicking(heater: RunningStudio, browser: Any, shots
     browser.execute_script("arguments[0].scrollIntoView({block: 'center'})", live)
     browser.save_screenshot(str(shots / "studio-run-live.png"))
     assert "Step 1: on fixture: base; on table: heater, ring, tray" in body
+    asking = browser.find_element(By.XPATH, "//*[contains(text(), 'The run has left the taught path.')]")
+    browser.execute_script("arguments[0].scrollIntoView({block: 'start'})", asking)
     browser.save_screenshot(str(shots / "studio-deviation.png"))
+    # the teaching screen's commands wait for the run: none can be queued behind it
+    held = [b for b in browser.find_elements(By.TAG_NAME, "button") if b.text.strip() in ("Undo", "Quit")]
+    assert len(held) == 2 and not any(b.is_enabled() for b in held)
     # the tree as it ticked, one card per branch, in the live panel: the human's branch ran,
     # the robot's failed, and the run is still going
     body = page.wait_for(re.compile(r"Running\*?\*?, at \d+\.\d\d s.*ran #1 ✓.*ran #2 ✕", re.S))

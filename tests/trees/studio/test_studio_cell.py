@@ -2,7 +2,8 @@
 fixture drawn from the same pybullet world, and the safety layer's mode on the page; a run
 started on the page drawn as it goes, its own cell in 3D and its tree live (up to the
 deviation it is stopped at: the whole run costs more than this module's share of the CI budget;
-the terminal's and the runner's tests carry whole runs out in the cell)."""
+the terminal's and the runner's tests carry whole runs out in the cell), and its cell still in
+3D after it ended."""
 
 from __future__ import annotations
 
@@ -77,11 +78,12 @@ def test_a_run_on_the_page_shows_its_own_cell_and_its_tree_as_it_goes(cell_studi
     page.wait_for("Step 1")
     before = browser.execute_script(CANVAS_PIXELS)
     browser.find_element(By.XPATH, "//*[normalize-space(text())='Run the taught policy']").click()
-    page.click("grasp-fail")
-    page.wait_for("Seed 0, deviation grasp-fail, teacher on this page")
+    page.click("human-other-part")
+    page.wait_for("Seed 0, deviation human-other-part, teacher on this page")
     page.click("Start the run")
     # the run's own world in the 3D view while it runs, its tree in the live panel: watch the
-    # branches' marks change until the grasp fails and the run waits for the teacher here
+    # branches' marks change until the person takes another part and the run waits for the
+    # teacher here
     seen: list[list[str]] = []
     deadline = time.monotonic() + WAIT_S
     while True:
@@ -91,7 +93,7 @@ def test_a_run_on_the_page_shows_its_own_cell_and_its_tree_as_it_goes(cell_studi
             marks = re.findall(r"ran #\d [✓✕*]", body)
             if marks and (not seen or marks != seen[-1]):
                 seen.append(marks)
-            if "The run has left the taught path." in body and "ran #2 ✕" in marks:
+            if "The run has left the taught path." in body and any("✕" in m for m in marks):
                 break
         time.sleep(0.2)
     assert len(seen) >= 2, f"the live tree never changed on the page: {seen}"
@@ -100,10 +102,17 @@ def test_a_run_on_the_page_shows_its_own_cell_and_its_tree_as_it_goes(cell_studi
     changed = sum(1 for a, b in zip(before, during, strict=True) if abs(a - b) > 24)
     assert changed > 100, f"the 3D view did not change while the run went ({changed} values)"
     panel_shot(browser, "The tree: branches", shots / "studio-run-cell.png")
+    # Stop ends the run: the robot's branch, which waits for the person's failed one, is not
+    # asked about again
     page.click("Stop the run")
     body = page.wait_for("Run finished:")
     assert "the final state was not reached" in body
-    page.wait_for("The run has ended")
+    assert body.count("resolved: failed: the teacher quit: the run was stopped on the page") == 2
+    # the run's cell stays in the 3D view as the run left it (not the teaching cell again)
+    page.wait_for("the 3D view shows its cell as the run left it")
+    after = browser.execute_script(CANVAS_PIXELS)
+    changed = sum(1 for a, b in zip(before, after, strict=True) if abs(a - b) > 24)
+    assert changed > 100, f"the 3D view went back to the teaching cell ({changed} values)"
     page.click("Quit")
     page.wait_for("Session ended")
     assert cell_studio.wait() == 0

@@ -236,3 +236,82 @@ def test_the_live_panel_follows_a_run_tick_by_tick_and_shows_the_spliced_branch(
     assert "The run has ended" in panel.status.content
     assert "spliced in by teaching (inserted)" in panel.nodes.content
     assert panel.timeline.image.shape[1] > 100  # the timeline of the jobs logged
+
+
+def test_stop_ends_the_run_and_teaching_waits_for_it(tmp_path):
+    """Stop at the person's failed pick ends the run (the robot's branch, which waited for it,
+    is not asked about again), and the teaching screen's commands are held while it runs."""
+    import contextlib
+    import io
+    import json
+    import threading
+    from types import SimpleNamespace
+
+    import viser
+
+    from knowledge.policy import PolicyStore
+    from knowledge.proposals import engine_for
+    from trees.cli import run as run_command
+    from trees.cli.demo import VARIANTS
+    from trees.studio.deviation import STOPPED_TEXT, PageTeacher
+    from trees.studio.teach import RUN_GOING_TEXT, TeachPanel
+    from trees.studio.worker import SessionThread
+    from trees.teaching import Choice
+
+    model = load_model("heater")
+    store = PolicyStore.open(tmp_path / "taught", "heater", "anna")
+    for before, aid, after in engine_for(model).transitions(VARIANTS[1][2]):
+        store.teach(before.key, aid, after.key, final=after.is_final(model))
+    with contextlib.redirect_stdout(io.StringIO()):
+        server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    worker = SessionThread()
+    try:
+        control = Control()
+        control.connect(1)
+        notes: list[str] = []
+        teacher_page = SimpleNamespace(client=SimpleNamespace(
+            client_id=1, add_notification=lambda title, body, **kw: notes.append(body)))
+        session = worker.call(TeachingSession.open, model, "ben", tmp_path, SymbolicExecutor(model))
+        panel = TeachPanel(server.gui, session, worker, control, lambda summary: None)
+        worker.call(panel.refresh)
+        first = panel.option_buttons[0]
+        panel.hold(True)  # a run starts
+        assert all(b.disabled for b in [*panel.option_buttons, panel.undo_button, panel.quit_button])
+        panel._command("pick", session.options()[0].action.id)(teacher_page)  # reached the server anyway
+        worker.call(lambda: None)  # whatever was queued has run
+        assert notes == [RUN_GOING_TEXT] and session.results == []
+        panel.hold(False)
+        assert not first.disabled and not panel.undo_button.disabled
+
+        page = PageTeacher(server.gui, control)
+        page.begin()
+
+        ended = threading.Event()
+
+        def press_stop() -> None:  # the person presses Stop whenever the page asks
+            pressed = 0
+            while not ended.wait(0.05):
+                if page.folder.visible and page.asked > pressed:
+                    pressed = page.asked
+                    page._clicked(Choice("quit"))(teacher_page)
+
+        presser = threading.Thread(target=press_stop, daemon=True)
+        presser.start()
+        args = run_command.parse_args(["run", str(store.path), "--symbolic", "--deviate", "human-other-part",
+                                       "--out", str(tmp_path / "run")])  # as the run screen starts it
+        with contextlib.redirect_stdout(io.StringIO()):
+            status = run_command.run(args, page)
+        ended.set()
+        presser.join()
+    finally:
+        worker.close()
+        with contextlib.redirect_stdout(io.StringIO()):
+            server.stop()
+    records = [json.loads(line) for line in (tmp_path / "run" / "run.jsonl").read_text().splitlines()]
+    resolutions = [r for r in records if r["event"] == "resolution"]
+    assert status == 1 and page.asked == 1
+    assert len(resolutions) == 2  # the human's branch and the robot's waiting for it
+    assert {r["message"] for r in resolutions} == {f"the teacher quit: {STOPPED_TEXT}"}
+    assert not page.folder.visible and page.buttons == []
+    page.begin()  # the next run asks again
+    assert not page.stopped
