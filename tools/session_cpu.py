@@ -17,12 +17,16 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 
 PERIOD_S = 0.5
 TICK = os.sysconf("SC_CLK_TCK")
 
 
-def _sample(session: int, cpu: dict[tuple[str, str], float], names: dict[tuple[str, str], str]) -> None:
+def processes() -> Iterator[tuple[str, str, list[str]]]:
+    """Every process now: its pid, its name and the fields of ``/proc/PID/stat`` after the
+    name (``fields[1]`` the parent, ``[3]`` the session, ``[11]`` + ``[12]`` the CPU in ticks,
+    ``[19]`` the start time)."""
     for pid in os.listdir("/proc"):
         if not pid.isdigit():
             continue
@@ -31,13 +35,20 @@ def _sample(session: int, cpu: dict[tuple[str, str], float], names: dict[tuple[s
                 stat = handle.read()
         except OSError:
             continue
-        fields = stat[stat.rindex(")") + 2:].split()
+        yield pid, stat[stat.index("(") + 1:stat.rindex(")")], stat[stat.rindex(")") + 2:].split()
+
+
+def cpu_s(fields: list[str]) -> float:
+    return (int(fields[11]) + int(fields[12])) / TICK
+
+
+def _sample(session: int, cpu: dict[tuple[str, str], float], names: dict[tuple[str, str], str]) -> None:
+    for pid, name, fields in processes():
         if int(fields[3]) != session:
             continue
         key = (pid, fields[19])  # pid and start time: a reused pid is another process
-        cpu[key] = (int(fields[11]) + int(fields[12])) / TICK
-        if key not in names:
-            names[key] = stat[stat.index("(") + 1:stat.rindex(")")]
+        cpu[key] = cpu_s(fields)
+        names.setdefault(key, name)
 
 
 def main(argv: list[str]) -> int:

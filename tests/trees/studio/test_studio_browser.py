@@ -14,7 +14,10 @@ import pytest
 import websockets.exceptions
 import websockets.sync.client
 from conftest import ROOT, WAIT_S, RunningStudio, free_port
-from selenium.common.exceptions import StaleElementReferenceException
+from selenium.common.exceptions import (
+    ElementNotInteractableException,
+    StaleElementReferenceException,
+)
 from selenium.webdriver.common.by import By
 from selenium.webdriver.common.keys import Keys
 
@@ -38,6 +41,20 @@ def heater(studio_factory: Any, policies: Path) -> RunningStudio:
                           "--port", str(free_port()))
 
 
+#: Every button on the page: the element, its words and whether it can be clicked, read by
+#: one script.  WebDriver's own ``.text`` runs its visibility atoms over the page: measured
+#: on the teaching page (see docs/studio.md), the body's ``.text`` cost Chromium
+#: 127 ms of CPU against 16 ms for ``innerText``, and a look at every button's ``.text`` and
+#: ``is_enabled()`` 522 ms against 4 ms for this script; the pages' polling was most of these
+#: tests' CPU.
+BUTTONS = """
+return [...document.querySelectorAll('button')]
+  .filter(b => b.checkVisibility({opacityProperty: true, visibilityProperty: true})
+               && b.getBoundingClientRect().height > 0)
+  .map(b => [b, b.innerText.trim(), !b.disabled]);
+"""
+
+
 class Page:
     """The studio's page in one browser tab."""
 
@@ -45,7 +62,12 @@ class Page:
         self.driver = driver
 
     def text(self) -> str:
-        return str(self.driver.find_element(By.TAG_NAME, "body").text)
+        """The words the page shows (the body's rendered text, as the person reads it)."""
+        return str(self.driver.execute_script("return document.body.innerText;"))
+
+    def buttons(self) -> list[tuple[Any, str, bool]]:
+        """Every button shown (not in a closed folder): (element, words, enabled)."""
+        return [(e, str(words), bool(on)) for e, words, on in self.driver.execute_script(BUTTONS)]
 
     def wait_for(self, what: str | re.Pattern[str], timeout: float = WAIT_S) -> str:
         deadline = time.monotonic() + timeout
@@ -62,12 +84,7 @@ class Page:
         """The enabled button with this label (exactly, or matching the pattern)."""
         deadline = time.monotonic() + WAIT_S
         while True:
-            for element in self.driver.find_elements(By.TAG_NAME, "button"):
-                try:
-                    words = element.text.strip()
-                    enabled = element.is_enabled()
-                except Exception:  # the button was replaced meanwhile
-                    continue
+            for element, words, enabled in self.buttons():
                 hit = label.fullmatch(words) if isinstance(label, re.Pattern) else words == label
                 if hit and enabled:
                     return element
@@ -84,13 +101,15 @@ class Page:
                 pass
 
     def click(self, label: str | re.Pattern[str]) -> None:
-        for _ in range(20):
+        deadline = time.monotonic() + WAIT_S
+        while time.monotonic() < deadline:
             try:
                 self.button(label).click()
                 return
-            except StaleElementReferenceException:  # replaced between finding and clicking
+            # replaced between finding and clicking, or still sliding in (a folder opening)
+            except (StaleElementReferenceException, ElementNotInteractableException):
                 time.sleep(0.2)
-        raise AssertionError(f"the button {label!r} kept being replaced")
+        raise AssertionError(f"the button {label!r} kept being replaced or could not be clicked")
 
     def pick(self, description: str) -> None:
         """Click the proposal whose button reads ``N. description``."""
@@ -164,8 +183,8 @@ def test_teach_the_heater_by_clicking(heater: RunningStudio, browser: Any, shots
     s = reference.stages
     assert f"all {s.all} → capable {s.capable} → feasible {s.feasible}" in body
     assert "You are teaching" in body
-    assert len([b for b in browser.find_elements(By.TAG_NAME, "button")
-                if re.fullmatch(r"\d+\. .+", b.text.strip())]) == len(reference.options())
+    assert len([words for _, words, _ in page.buttons()
+                if re.fullmatch(r"\d+\. .+", words)]) == len(reference.options())
 
     page.click("Why not?")
     body = page.wait_for("Why not:")
@@ -229,8 +248,8 @@ def test_teach_the_heater_by_clicking(heater: RunningStudio, browser: Any, shots
     browser.execute_script("arguments[0].scrollIntoView({block: 'start'})", asking)
     browser.save_screenshot(str(shots / "studio-deviation.png"))
     # the teaching screen's commands wait for the run: none can be queued behind it
-    held = [b for b in browser.find_elements(By.TAG_NAME, "button") if b.text.strip() in ("Undo", "Quit")]
-    assert len(held) == 2 and not any(b.is_enabled() for b in held)
+    held = [enabled for _, words, enabled in page.buttons() if words in ("Undo", "Quit")]
+    assert held == [False, False]
     # the tree as it ticked, one card per branch, in the live panel: the human's branch ran,
     # the robot's failed, and the run is still going
     body = page.wait_for(re.compile(r"Running\*?\*?, at \d+\.\d\d s.*ran #1 ✓.*ran #2 ✕", re.S))
