@@ -42,11 +42,11 @@ def heater(studio_factory: Any, policies: Path) -> RunningStudio:
 
 
 #: Every button on the page: the element, its words and whether it can be clicked, read by
-#: one script.  WebDriver's own ``.text`` runs its visibility atoms over the page: measured
-#: on the teaching page (see docs/studio.md), the body's ``.text`` cost Chromium
-#: 127 ms of CPU against 16 ms for ``innerText``, and a look at every button's ``.text`` and
-#: ``is_enabled()`` 522 ms against 4 ms for this script; the pages' polling was most of these
-#: tests' CPU.
+#: one script.  WebDriver's own ``.text`` runs its visibility atoms over the page: on the
+#: teaching page the body's ``.text`` costs Chromium about 117 ms of CPU against 2 ms for
+#: ``innerText``, and a look at every button's ``.text`` and ``is_enabled()`` about 480 ms
+#: against 4 ms for this script (``tools/bench_studio_reads.py``); the pages' polling was most
+#: of these tests' CPU.
 BUTTONS = """
 return [...document.querySelectorAll('button')]
   .filter(b => b.checkVisibility({opacityProperty: true, visibilityProperty: true})
