@@ -61,7 +61,8 @@ class PageTeacher:
         self._choices.put(Choice("quit"))
 
     def begin(self) -> None:
-        """A run starts: nothing clicked before it counts, and it has not been stopped."""
+        """A run starts: nothing clicked before it counts (e.g. a Stop that came too late for
+        the last run), and it has not been stopped."""
         self.stopped = False
         self.reason = None
         self._drain()
@@ -77,7 +78,6 @@ class PageTeacher:
         if self.stopped:  # Stop ends the run: a later deviation of it is not asked about
             return Choice("quit")
         self.asked += 1
-        self._drain()  # clicks that came before this deviation's buttons were shown
         remove_buttons(self.buttons)
         self.buttons = proposal_buttons(self.gui, self.box, session,
                                         lambda action: self._clicked(Choice("pick", action)))
