@@ -22,6 +22,11 @@ Arr = NDArray[np.float64]
 _EPS = 1e-12
 
 
+def _unit(x: Arr) -> Arr:
+    """``x`` clamped to [0, 1] (as ``np.clip(x, 0.0, 1.0)``, without its wrapper's cost)."""
+    return np.minimum(np.maximum(x, 0.0), 1.0)
+
+
 def segment_closest(p1: Arr, q1: Arr, p2: Arr, q2: Arr) -> tuple[Arr, Arr]:
     """The closest points ``(c1, c2)`` of segments ``p1-q1`` and ``p2-q2`` (arrays (..., 3),
     broadcast together): ``c1`` on the first, ``c2`` on the second."""
@@ -35,13 +40,13 @@ def segment_closest(p1: Arr, q1: Arr, p2: Arr, q2: Arr) -> tuple[Arr, Arr]:
     e_safe = np.maximum(e, _EPS)
     denom = a * e - b * b
     # the lines' closest parameter on the first, clamped (parallel: s = 0)
-    s = np.clip((b * f - c * e) / np.maximum(denom, _EPS), 0.0, 1.0)
+    s = _unit((b * f - c * e) / np.maximum(denom, _EPS))
     s = np.where(denom > _EPS * a * e, s, 0.0)
     # the second's parameter for that s, clamped, and the first's again for it
-    t = np.clip((b * s + f) / e_safe, 0.0, 1.0)
-    s = np.clip((b * t - c) / a_safe, 0.0, 1.0)
+    t = _unit((b * s + f) / e_safe)
+    s = _unit((b * t - c) / a_safe)
     s = np.where(a > _EPS, s, 0.0)
-    t = np.where(e > _EPS, np.clip((b * s + f) / e_safe, 0.0, 1.0), 0.0)
+    t = np.where(e > _EPS, _unit((b * s + f) / e_safe), 0.0)
     return p1 + s[..., None] * d1, p2 + t[..., None] * d2
 
 
@@ -53,8 +58,11 @@ def capsule_distances(a1: Arr, b1: Arr, r1: Arr, a2: Arr, b2: Arr, r2: Arr) -> t
     where the axes meet)."""
     c1, c2 = segment_closest(a1[:, None, :], b1[:, None, :], a2[None, :, :], b2[None, :, :])
     delta = c1 - c2
-    n = np.linalg.norm(delta, axis=-1)
-    u = np.where((n > _EPS)[..., None], delta / np.where(n > _EPS, n, 1.0)[..., None], np.array([0.0, 0.0, 1.0]))
+    n = np.sqrt((delta * delta).sum(-1))  # np.linalg.norm(delta, axis=-1), the same operations
+    apart = n > _EPS
+    u = delta / np.where(apart, n, 1.0)[..., None]
+    if not apart.all():
+        u[~apart] = (0.0, 0.0, 1.0)
     d = n - r1[:, None] - r2[None, :]
     return d, c1 - r1[:, None, None] * u, c2 + r2[None, :, None] * u, u
 
