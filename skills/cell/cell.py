@@ -1,7 +1,8 @@
 """The simulated UR10 cell in pybullet: robot, gripper, table, parts, execution loop.
 
-Its hook and result types are in :mod:`skills.cell.types`, pick and place in
-:mod:`skills.cell.manipulation`."""
+Its hook and result types are in :mod:`skills.cell.types`, its bodies (parts, boxes,
+locations) in :mod:`skills.cell.bodies`, pick and place in :mod:`skills.cell.manipulation`
+and the blocking forms of its motions in :mod:`skills.cell.driving`."""
 
 from __future__ import annotations
 
@@ -13,19 +14,18 @@ import pybullet
 from numpy.typing import NDArray
 from pybullet_utils.bullet_client import BulletClient
 
+from skills.cell.bodies import LAYOUT_GAP_M, CellBodies  # noqa: F401 (LAYOUT_GAP_M: also imported from here)
+from skills.cell.driving import Driving
 from skills.cell.gripper import FINGER_JOINTS, GRIPPER, TCP_LINK, write_robot_urdf
 from skills.cell.manipulation import PickAndPlace
-from skills.cell.meshes import find_mesh, mesh_shapes, stl_bounds_m
 from skills.cell.types import (
     Actor,
     ExecutionReport,
     ModelLike,
     Monitor,
     PartTypeLike,
-    PickPlaceResult,
     RobotState,
     Steps,
-    T,
 )
 from skills.motion import (
     HOME_Q,
@@ -60,8 +60,6 @@ START_TOLERANCE_RAD = 0.01
 #: the robot to x = 1.65 m, under the person's station of the whole-body layout too.
 TABLE_SIZE = (2.0, 2.0, 0.05)
 TABLE_CENTER = (0.65, 0.0, -0.025)
-#: Gap between parts laid out side by side on a surface [m].
-LAYOUT_GAP_M = 0.06
 #: Joint position gains and velocity gains of pybullet's motor PD.
 POSITION_GAIN = 0.6
 VELOCITY_GAIN = 1.0
@@ -74,7 +72,7 @@ def _R_world_tool_down() -> NDArray[np.float64]:
 
 
 
-class Cell(PickAndPlace):
+class Cell(CellBodies, Driving, PickAndPlace):
     """A pybullet cell with the UR10, its gripper, a table and the parts of a model.
 
     Args:
@@ -132,94 +130,6 @@ class Cell(PickAndPlace):
         self.table_id = self.add_box("table", TABLE_SIZE, 0.0, TABLE_CENTER, (0.75, 0.7, 0.6, 1.0))
         self.reset_robot(np.array(HOME_Q), gap_m=GRIPPER.max_gap)
         self._place_initial_parts(placement_noise_m)
-
-    # ------------------------------------------------------------------ bodies
-    def add_box(
-        self,
-        name: str,
-        size: tuple[float, float, float],
-        mass: float,
-        center: tuple[float, float, float] | NDArray[np.float64],
-        color: tuple[float, float, float, float] = (0.6, 0.6, 0.6, 1.0),
-    ) -> int:
-        """Add a box body of ``size`` [m] and ``mass`` [kg] (0 = static) centred at ``center``."""
-        half = [s / 2.0 for s in size]
-        col = self.p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
-        vis = self.p.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=list(color))
-        body = int(self.p.createMultiBody(mass, col, vis, basePosition=list(center)))
-        self.add_body(name, body)
-        return body
-
-    def add_body(self, name: str, body_id: int) -> None:
-        """Register a body created on ``self.client`` (e.g. by the human model) under ``name``."""
-        if name in self.bodies:
-            raise ValueError(f"body name '{name}' already used; names: {sorted(self.bodies)}")
-        self.bodies[name] = body_id
-
-    def _add_part(self, name: str, part: PartTypeLike, bottom_center: NDArray[np.float64]) -> int:
-        """A part's body with its bottom centre at ``bottom_center`` [m]: the part type's mesh when
-        it names one and the mesh folder has it, else the box of its ``size``.  Either way the
-        body's base sits at its bounding box's centre, so the frame convention is the same."""
-        mesh = getattr(part, "mesh", None)
-        path = find_mesh(mesh) if mesh else None
-        if path is not None:
-            lo, hi = stl_bounds_m(path)
-            half_height = float(hi[2] - lo[2]) / 2.0
-            col, vis = mesh_shapes(self.p, path, part.color, position=(-(lo + hi) / 2.0).tolist())
-            center = bottom_center + np.array([0.0, 0.0, half_height])
-            body = int(self.p.createMultiBody(part.mass, col, vis, basePosition=center.tolist()))
-            self.add_body(name, body)
-        else:
-            half_height = part.size[2] / 2.0
-            center = bottom_center + np.array([0.0, 0.0, half_height])
-            body = self.add_box(name, part.size, part.mass, center, part.color)
-        self._part_half_heights[name] = half_height
-        self.p.changeDynamics(body, -1, lateralFriction=0.8)
-        self.part_ids[name] = body
-        self.part_types[name] = part
-        return body
-
-    def _place_initial_parts(self, noise_m: float) -> None:
-        by_surface: dict[str, list[str]] = {}
-        for obj, surface in self.model.initial_objects:
-            if obj in self.model.parts:
-                by_surface.setdefault(surface, []).append(obj)
-        for surface, objs in by_surface.items():
-            origin = np.array(self.location_position(surface))
-            widths = [self.model.parts[o].size[0] for o in objs]
-            total = sum(widths) + LAYOUT_GAP_M * (len(objs) - 1)
-            x = origin[0] - total / 2.0
-            for obj, w in zip(objs, widths, strict=True):
-                pos = np.array([x + w / 2.0, origin[1], origin[2]])
-                if noise_m > 0.0:
-                    pos[:2] += self.rng.uniform(-noise_m, noise_m, 2)
-                self._add_part(obj, self.model.parts[obj], pos)
-                x += w + LAYOUT_GAP_M
-
-    def location_position(self, name: str) -> tuple[float, float, float]:
-        """Position [m] of a model location in the cell frame (``home``: the TCP at HOME_Q)."""
-        loc = self.model.locations.get(name)
-        if loc is None:
-            raise KeyError(f"unknown location '{name}'; locations: {sorted(self.model.locations)}")
-        if loc.position is None:
-            p = (self.T_world_base @ self.kin.fk(HOME_Q))[:3, 3]
-            return (float(p[0]), float(p[1]), float(p[2]))
-        return tuple(float(x) for x in loc.position)  # type: ignore[return-value]
-
-    def part_position(self, name: str) -> NDArray[np.float64]:
-        """Bottom-centre position of a part [m] in the cell frame."""
-        pos, _ = self.p.getBasePositionAndOrientation(self.part_ids[name])
-        return np.array(pos) - np.array([0.0, 0.0, self._part_half_heights[name]])
-
-    def set_part_position(self, name: str, bottom_center: NDArray[np.float64] | tuple[float, ...]) -> None:
-        """Teleport a part (bottom centre [m], axis-aligned) and zero its velocity."""
-        pos = as_vector("bottom_center", bottom_center, 3) + np.array([0.0, 0.0, self._part_half_heights[name]])
-        self.p.resetBasePositionAndOrientation(self.part_ids[name], pos.tolist(), [0, 0, 0, 1])
-        self.p.resetBaseVelocity(self.part_ids[name], [0, 0, 0], [0, 0, 0])
-
-    def robot_may_grasp(self, part: str) -> bool:
-        """The model affords ``pick`` of this part type to the robot."""
-        return "pick" in self.model.affordances.get(part, {}).get("robot", frozenset())
 
     # ------------------------------------------------------------------ robot state
     def reset_robot(self, q: NDArray[np.float64], gap_m: float) -> None:
@@ -403,62 +313,6 @@ class Cell(PickAndPlace):
         for p in positions:
             wps.append(self.ik_world(self.tcp_target(p), wps[-1]))
         return (yield from self.execute_steps(plan_path(np.array(wps), self.limits, self.kin)))
-
-    # ------------------------------------------------------------------ blocking forms
-    # Every motion exists as a generator (``*_steps``) that sets the commands of one control
-    # period and yields; whoever drives it runs ``step()`` after each yield.  The methods below
-    # drive one to its end on their own; a runner that ticks a behaviour tree drives several
-    # (the robot's and the human's) side by side, one control period per tick.
-
-    def step(self) -> None:
-        """Advance the cell by one control period: actors, then 4 physics steps."""
-        self._control_period()
-
-    def step_idle(self) -> None:
-        """One control period with the arm holding its last command."""
-        self._send(self._q_cmd, np.zeros(6))
-        self._control_period()
-
-    def drive(self, steps: Steps[T]) -> T:
-        """Run a ``*_steps`` generator to its end, stepping the cell after each yield."""
-        while True:
-            try:
-                next(steps)
-            except StopIteration as stop:
-                return stop.value  # type: ignore[no-any-return]
-            self._control_period()
-
-    def hold(self, duration_s: float) -> None:
-        """Keep the arm at its last command for ``duration_s`` of sim time [s]."""
-        self.drive(self.hold_steps(duration_s))
-
-    def execute(self, traj: Trajectory) -> ExecutionReport:
-        """Run a verified trajectory (see :meth:`execute_steps`)."""
-        return self.drive(self.execute_steps(traj))
-
-    def move_joints(self, q_goal: NDArray[np.float64] | tuple[float, ...]) -> ExecutionReport:
-        """Point-to-point move (ruckig, verified) from the measured joints to ``q_goal`` [rad]."""
-        return self.drive(self.move_joints_steps(q_goal))
-
-    def move_through(self, positions: list[NDArray[np.float64]]) -> ExecutionReport:
-        """A toppra path through TCP positions [m] (tool down)."""
-        return self.drive(self.move_through_steps(positions))
-
-    def set_gripper(self, gap_m: float) -> float:
-        """Command the finger gap [m] and wait until the fingers stop; return the gap [m]."""
-        return self.drive(self.set_gripper_steps(gap_m))
-
-    def pick(self, part: str, at: NDArray[np.float64] | tuple[float, ...] | None = None) -> PickPlaceResult:
-        """Pick ``part`` (see :meth:`pick_steps`)."""
-        return self.drive(self.pick_steps(part, at))
-
-    def place(self, bottom_center: NDArray[np.float64] | tuple[float, ...]) -> PickPlaceResult:
-        """Place the held part (see :meth:`place_steps`)."""
-        return self.drive(self.place_steps(bottom_center))
-
-    def pick_and_place(self, part: str, bottom_center: NDArray[np.float64] | tuple[float, ...]) -> PickPlaceResult:
-        """Pick ``part`` where it lies and place it at ``bottom_center`` [m]."""
-        return self.drive(self.pick_and_place_steps(part, bottom_center))
 
     @property
     def held_part(self) -> str | None:
