@@ -29,17 +29,39 @@ import numpy as np
 from skills.human.frames import (
     Vec,
     quat,
-    quat_angle,
     quat_from_axis_angle,
     quat_mul,
-    relative,
-    rotate,
     vec3,
 )
 
 #: Place name of an object whose place could not be decided.
 UNKNOWN_PLACE = "unknown"
 HELD = "held:"
+
+
+# Perception runs every control period: the frame arithmetic below is that of
+# :mod:`skills.human.frames` (``rotate``, ``relative``, ``quat_mul``) term for term on plain
+# floats, so the same numbers bit for bit without a small array per product.
+def _mul(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float, float]:
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz)
+
+
+def _rotated(q: Sequence[float], v: Sequence[float]) -> tuple[float, float, float]:
+    """``rotate(q, v)`` (``q`` x, y, z, w)."""
+    x, y, z, _ = _mul(_mul(q, (v[0], v[1], v[2], 0.0)), (-q[0], -q[1], -q[2], q[3]))
+    return x, y, z
+
+
+def _relative(pos_a: Vec, q_a: Vec, pos_b: Vec, q_b: Vec) -> tuple[Vec, tuple[float, float, float, float]]:
+    """``relative(pos_a, q_a, pos_b, q_b)``: the pose of frame ``b`` in frame ``a``."""
+    qi = (-float(q_a[0]), -float(q_a[1]), -float(q_a[2]), float(q_a[3]))
+    d = pos_b - pos_a
+    return np.array(_rotated(qi, (float(d[0]), float(d[1]), float(d[2])))), _mul(qi, tuple(map(float, q_b)))
 
 
 @dataclass(frozen=True)
@@ -215,6 +237,10 @@ class Perception:
             if loc.kind == "surface" and loc.position is not None
         }
         self._combine = {(c.insert, c.onto): c for c in model.compounds.values()}
+        self._offsets = {k: np.asarray(c.offset, dtype=float) for k, c in self._combine.items()}
+        self._heights = [float(q[2]) for q in self.surface_points.values()] or [0.0]
+        self._regions = [(name, np.asarray(r.center), np.asarray(r.half_extents))
+                         for name, r in sorted(self.surfaces.items())]
 
     # ------------------------------------------------------------------ noise
     def _noisy(self, body: BodyObservation) -> BodyObservation:
@@ -237,6 +263,7 @@ class Perception:
             _Obj(b.type, [b.name], b.name, tuple(sorted(obs.held.get(b.name, ()))))
             for b in sorted(bodies.values(), key=lambda b: b.name)
         ]
+        offsets = self._offsets
         # Insertions, bottom-up until nothing more combines.
         ambiguous_pairs: set[tuple[str, str]] = set()
         changed = True
@@ -251,9 +278,10 @@ class Perception:
                         continue  # carried over an object lying on a surface: not inserted (yet)
                     comp = self._combine[(x.type, y.type)]
                     bx, by = bodies[x.root], bodies[y.root]
-                    rel_p, rel_q = relative(by.position, by.orientation, bx.position, bx.orientation)
-                    err = float(np.linalg.norm(rel_p - np.asarray(comp.offset, dtype=float)))
-                    ang = quat_angle(rel_q)
+                    rel_p, rel_q = _relative(by.position, by.orientation, bx.position, bx.orientation)
+                    gap = rel_p - offsets[(x.type, y.type)]
+                    err = math.sqrt(gap.dot(gap))  # np.linalg.norm's sum, its square root
+                    ang = float(2.0 * np.arccos(min(1.0, abs(rel_q[3]))))  # quat_angle(rel_q)
                     if err <= self.tol.insert_position - m_pos and ang <= self.tol.insert_angle - m_ang:
                         matches.append(y)
                     elif err < self.tol.insert_position + m_pos and ang < self.tol.insert_angle + m_ang:
@@ -318,14 +346,14 @@ class Perception:
     def _resting(self, body: BodyObservation) -> bool:
         """Whether a body's bottom is at the height of a surface (it lies there; a body that
         hangs below a held one is carried with it)."""
-        heights = [float(q[2]) for q in self.surface_points.values()] or [0.0]
-        return min(abs(float(body.position[2]) - h) for h in heights) <= self.tol.rest_height
+        z = float(body.position[2])
+        return min(abs(z - h) for h in self._heights) <= self.tol.rest_height
 
     def _surface_under(self, what: str, p: Vec, margin: float, reasons: list[str]) -> str | None:
         if self.surfaces:
             inside = []
-            for name, r in sorted(self.surfaces.items()):
-                gap = np.abs(p[:2] - np.asarray(r.center)) - np.asarray(r.half_extents)
+            for name, center, half in self._regions:
+                gap = np.abs(p[:2] - center) - half
                 if np.all(gap <= -margin):
                     inside.append(name)
                 elif np.all(gap < margin):
@@ -338,9 +366,8 @@ class Perception:
         if not self.surface_points:
             reasons.append("the model has no surface locations")
             return None
-        dists = sorted(
-            (float(np.linalg.norm(p[:2] - q[:2])), n) for n, q in self.surface_points.items()
-        )
+        dists = sorted((math.sqrt(d.dot(d)), n) for n, d in  # np.linalg.norm's sum, its square root
+                       ((n, p[:2] - q[:2]) for n, q in self.surface_points.items()))
         d1, name = dists[0]
         d2 = dists[1][0] if len(dists) > 1 else math.inf
         if d1 > self.tol.surface_reach - margin:
@@ -418,9 +445,10 @@ def observe_pybullet(
     out = []
     for name in sorted(bodies):
         pos, q = pybullet.getBasePositionAndOrientation(bodies[name], physicsClientId=cid)
-        qa = np.array(q, dtype=float)
-        off = vec3(offs[name]) if name in offs else np.array([0.0, 0.0, -0.5 * float(sizes[name][2])])
-        out.append(BodyObservation(name, types[name], np.array(pos, dtype=float) + rotate(qa, off), qa))
+        off = vec3(offs[name]) if name in offs else (0.0, 0.0, -0.5 * float(sizes[name][2]))
+        r = _rotated(q, (float(off[0]), float(off[1]), float(off[2])))
+        out.append(BodyObservation(name, types[name], np.array((pos[0] + r[0], pos[1] + r[1], pos[2] + r[2])),
+                                   np.array(q, dtype=float)))
     return WorldObservation(float(t), tuple(out), {k: tuple(v) for k, v in (held or {}).items()})
 
 
