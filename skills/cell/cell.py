@@ -168,10 +168,18 @@ class Cell(CellBodies, Driving, PickAndPlace):
         return T
 
     def robot_state(self, planned_peak_tool_speed: float = 0.0, speed_scale: float = 1.0,
-                    planned_dq: NDArray[np.float64] | None = None) -> RobotState:
-        q, dq = self.joint_state()
+                    planned_dq: NDArray[np.float64] | None = None,
+                    measured: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None,
+                    ) -> RobotState:
+        """The robot now; ``measured``: the joint positions, velocities and the TCP velocity in
+        the base frame (``kin.tool_velocity``) already measured since the last physics step."""
+        if measured is None:
+            q, dq = self.joint_state()
+            w = self.kin.tool_velocity(q, dq)
+        else:
+            q, dq, w = measured
         T = self.T_world_base @ self.kin.fk(q)
-        v = self.T_world_base[:3, :3] @ self.kin.tool_velocity(q, dq)
+        v = self.T_world_base[:3, :3] @ w
         return RobotState(self.sim_time_s, q, dq, T[:3, 3], v, float(np.linalg.norm(v)),
                           planned_peak_tool_speed, speed_scale,
                           np.zeros((1, 6)) if planned_dq is None else planned_dq)
@@ -239,9 +247,10 @@ class Cell(CellBodies, Driving, PickAndPlace):
             if hasattr(mon, "trajectory_summary"):
                 mon.start_trajectory()  # type: ignore[attr-defined]
         done = traj.duration_s <= 0.0
+        measured = None  # the joints and tool velocity measured after the last period's physics
         while not done:
             # (the look-ahead joint speeds are read only by whole-body monitors, the fast-braking ones)
-            state = self.robot_state(planned_peak, scale, scaler.planned_velocities() if fast else None)
+            state = self.robot_state(planned_peak, scale, scaler.planned_velocities() if fast else None, measured)
             scale = 1.0
             for mon in self.monitors:
                 s = float(mon(self.sim_time_s, state))
@@ -267,7 +276,9 @@ class Cell(CellBodies, Driving, PickAndPlace):
             peak_v = max(peak_v, float((np.abs(cmd.dq) / v_lim).max()))
             peak_a = max(peak_a, float((np.abs(cmd.ddq) / a_lim).max()))
             peak_tool = max(peak_tool, float(np.linalg.norm(self.kin.tcp_velocity(cmd.q, cmd.dq))))
-            peak_meas = max(peak_meas, float(np.linalg.norm(self.kin.tool_velocity(q, dq))))
+            w = self.kin.tool_velocity(q, dq)
+            peak_meas = max(peak_meas, float(np.linalg.norm(w)))
+            measured = (q, dq, w)  # nothing steps before the next period's state: the same values
             done = cmd.done
         return ExecutionReport(
             planner=traj.planner,
