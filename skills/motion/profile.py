@@ -9,6 +9,7 @@ planner's tool-speed probe bound the TCP speed with them (see :mod:`skills.motio
 
 from __future__ import annotations
 
+from bisect import bisect_right
 from dataclasses import dataclass
 from typing import Any
 
@@ -75,6 +76,9 @@ class JerkProfile:
             table[d, seg.shape[0]:, 0] = np.inf  # padding is never searched into
         self.table = table
         self._joints = np.arange(dof)[None, :]
+        #: Per joint, its pieces' start times and rows as plain floats (one time at a time).
+        self._starts = [seg[:, 0].tolist() for seg in segments]
+        self._rows = [[tuple(row) for row in seg.tolist()] for seg in segments]
         self._intervals: Intervals | None = None
 
     def _pieces(self, ts: NDArray[np.float64]) -> NDArray[np.intp]:
@@ -89,6 +93,8 @@ class JerkProfile:
     def __call__(self, ts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """(q, dq, ddq), each (N, dof), at times ``ts`` (N,) [s]; the final state held after the end."""
         ts = np.asarray(ts, dtype=float)
+        if ts.shape == (1,):
+            return self._at(float(ts[0]))
         idx = self._pieces(ts)
         s = self.table[self._joints, idx]  # (N, dof, 5)
         t = ts[:, None] - s[:, :, 0]
@@ -97,6 +103,22 @@ class JerkProfile:
         q = p0 + t * (v0 + t * (a0 / 2.0 + t * j / 6.0))
         dq = v0 + t * (a0 + t * j / 2.0)
         ddq = a0 + t * j
+        return q, dq, ddq
+
+    def _at(self, time_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """``self(np.array([time_s]))`` joint by joint on plain floats (the executor asks for one
+        time a control period): the same pieces (``bisect_right`` is ``searchsorted(side=
+        "right")``) and the same operations in the same order, so the same numbers bit for bit."""
+        q, dq, ddq = np.empty((1, self.dof)), np.empty((1, self.dof)), np.empty((1, self.dof))
+        for d in range(self.dof):
+            starts = self._starts[d]
+            last = len(starts) - 1
+            k = min(max(bisect_right(starts, time_s) - 1, 0), last)
+            t0, p0, v0, a0, j = self._rows[d][k]
+            t = 0.0 if k == last else time_s - t0
+            q[0, d] = p0 + t * (v0 + t * (a0 / 2.0 + t * j / 6.0))
+            dq[0, d] = v0 + t * (a0 + t * j / 2.0)
+            ddq[0, d] = a0 + t * j
         return q, dq, ddq
 
     def intervals(self) -> Intervals:

@@ -152,7 +152,11 @@ def test_ruckig_evaluator_matches_at_time(limits: Limits) -> None:
         tr = ruckig.Trajectory(6)
         otg.calculate(inp, tr)
         ts = np.linspace(0.0, tr.duration + 0.2, 97)
-        q, dq, ddq = JerkProfile(tr, 6)(ts)
+        prof = JerkProfile(tr, 6)
+        q, dq, ddq = prof(ts)
+        for k in range(0, len(ts), 8):  # one time at a time (the executor's query): the same bits
+            one = prof(ts[k:k + 1])
+            assert [a.tobytes() for a in one] == [b[k:k + 1].tobytes() for b in (q, dq, ddq)]
         ref = np.array([np.concatenate(tr.at_time(float(t))[:3]) for t in ts if t <= tr.duration])
         n = ref.shape[0]
         assert np.allclose(q[:n], ref[:, :6], atol=1e-9)
