@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import functools
 import time
+from bisect import bisect_right
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -16,6 +17,7 @@ from numpy.typing import NDArray
 
 from skills.motion.errors import InvalidInputError, LimitViolationError, PlanningError
 from skills.motion.kinematics import Kinematics
+from skills.motion.ppoly import PointPolynomial
 from skills.motion.profile import JerkProfile
 from skills.motion.robot import PLAN_LIMIT_FRACTION, Limits
 from skills.motion.trajectory import Trajectory, sample_times
@@ -267,11 +269,19 @@ def _toppra_once(
         raise PlanningError("toppra", "the path is not time-parameterisable under the limits")
     duration = float(jnt.duration)
     spline = jnt._path
+    # The path and its derivatives at one point, with scipy's arithmetic on plain floats (the
+    # online time scaler asks for one time at a time, every control period).
+    at_point = [PointPolynomial(pp) for pp in (spline.cspl, spline.cspld, spline.cspldd)] \
+        if isinstance(spline, toppra.SplineInterpolator) and len(spline.ss_waypoints) > 1 \
+        and spline.cspl.c.ndim == 3 else None
+    grid = jnt._ts.tolist()
 
     def evaluate(ts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         # jnt(t), jnt(t, 1) and jnt(t, 2) with the same arithmetic, but the time
         # parametrisation evaluated once and the path's first derivative once (not 3 and 2 times).
         t = np.clip(np.asarray(ts, dtype=float), 0.0, duration)
+        if at_point is not None and t.shape == (1,):
+            return _one_time(at_point, jnt, grid, t[0], bool(np.asarray(ts)[0] >= duration), q_end)
         ss, vs, us = jnt._eval_params(t)
         d1 = spline(ss, 1)
         q = np.atleast_2d(spline(ss))
@@ -285,3 +295,26 @@ def _toppra_once(
         return q, dq, ddq
 
     return Trajectory.from_evaluator("toppra", duration, evaluate, time.perf_counter() - t_wall)
+
+
+def _one_time(at_point: list[PointPolynomial], jnt: Any, grid: list[float], t: np.float64,  # noqa: ANN401
+              after: bool, q_end: NDArray[np.float64],
+              ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The toppra evaluator's answer at one time ``t`` (clipped to the duration): toppra's
+    parametrisation (``ParametrizeConstAccel._eval_params``, its numpy scalar arithmetic, the
+    grid interval by ``bisect_right`` as its ``searchsorted(side="right")``) and the products
+    element by element."""
+    if after:
+        return q_end[None, :].copy(), np.zeros((1, q_end.shape[0])), np.zeros((1, q_end.shape[0]))
+    idx = bisect_right(grid, float(t)) - 1
+    if idx == len(jnt._us):
+        idx -= 1
+    dt = t - jnt._ts[idx]
+    u = jnt._us[idx]
+    v = jnt._velocities[idx] + dt * jnt._us[idx]
+    s = jnt._ss[idx] + dt * jnt._velocities[idx] + 0.5 * dt ** 2 * jnt._us[idx]
+    uf, vf = float(u), float(v)
+    v2 = vf * vf  # numpy's square of the velocity column (x * x), as the vectorised form
+    path, d1, d2 = (pp(float(s)) for pp in at_point)
+    return (np.array([path]), np.array([[a * vf for a in d1]]),
+            np.array([[b * v2 + a * uf for a, b in zip(d1, d2, strict=True)]]))

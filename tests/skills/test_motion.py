@@ -69,14 +69,15 @@ def test_repeated_single_time_evaluations_are_answered_bit_for_bit(kin: Kinemati
         plan_point_to_point(np.zeros(6), np.full(6, 0.4), limits, kin),
         plan_path([np.zeros(6), np.full(6, 0.2), np.full(6, 0.4)], limits, kin),
     ):
-        ts = np.linspace(0.0, traj.duration_s, 7)
+        ts = np.append(np.linspace(0.0, traj.duration_s, 41), traj.duration_s + 0.1)
         fresh = traj.evaluate(ts)  # a batch is never remembered
         for k, t in enumerate(ts):
-            first = traj.evaluate(np.array([t]))
+            first = traj.evaluate(np.array([t]))  # one time: each planner's own one-time form
+            assert [a[0].tobytes() for a in first] == [b[k].tobytes() for b in fresh]
             first[0][0, 0] = np.nan  # a caller's change must not reach the remembered copy
             again = traj.evaluate(np.array([t]))
             for a, b in zip(again, fresh, strict=True):
-                assert np.array_equal(a[0], b[k])
+                assert a[0].tobytes() == b[k].tobytes()
 
 
 def test_jacobian_matches_finite_differences(kin: Kinematics) -> None:
