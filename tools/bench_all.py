@@ -8,7 +8,9 @@ Columns: the measure, the reference, their ratio, the goal. CPU time (``time.pro
 medians of repeats. ``--quick`` skips the heater runs (about 40 s of CPU).
 
 1. heater run: simulated time per CPU second, against raw pybullet stepping the same cell, with
-   the default safety monitor and with the whole-body one (``--safety-samples``);
+   the default safety monitor and with the whole-body one (``--safety-samples``); and the CPU
+   of its physics alone (inside ``stepSimulation``), the most the run could reach with
+   everything else free;
 2. the compiled heater policy tree's tick per node, against a plain py_trees tree of the same shape;
 3. the capped point-to-point move's duration against max(joint time-optimal, toppra optimum
    with the tool cap on the same straight joint path), median and 95th percentile;
@@ -30,6 +32,7 @@ import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import py_trees
@@ -74,23 +77,46 @@ def raw_stepping_speed(cell: Cell, steps: int = 4000) -> float:
     return steps / SIM_RATE_HZ / (time.process_time() - t0)
 
 
-def heater_run_speed(whole_body: bool = False) -> tuple[float, float]:
-    """(simulated s per CPU s, simulated s) of ``cobot run recipes/heater.yaml --seed 0``
-    (with ``--safety-samples FILE``, the whole-body safety monitor, when ``whole_body``)."""
+def heater_run_speed(whole_body: bool = False) -> tuple[float, float, float]:
+    """(simulated s per CPU s, simulated s, CPU s inside ``stepSimulation``) of ``cobot run
+    recipes/heater.yaml --seed 0`` (with ``--safety-samples FILE``, the whole-body safety
+    monitor, when ``whole_body``)."""
+    from pybullet_utils.bullet_client import BulletClient
+
     from trees.cli import main
+
+    lookup = BulletClient.__getattr__
+    physics = [0.0]
+
+    def timed_lookup(client: BulletClient, name: str) -> Any:  # noqa: ANN401
+        attribute = lookup(client, name)
+        if name != "stepSimulation":
+            return attribute
+
+        def timed_step(*args: object, **kwargs: object) -> object:
+            t = time.process_time()
+            out = attribute(*args, **kwargs)
+            physics[0] += time.process_time() - t
+            return out
+
+        return timed_step
 
     with tempfile.TemporaryDirectory() as out:
         buf = io.StringIO()
         extra = ["--safety-samples", str(Path(out) / "safety.jsonl")] if whole_body else []
-        t0 = time.process_time()
-        with contextlib.redirect_stdout(buf):
-            status = main(["run", str(ROOT / "recipes/heater.yaml"), "--seed", "0", "--out", out, *extra])
-        cpu = time.process_time() - t0
+        BulletClient.__getattr__ = timed_lookup  # type: ignore[method-assign]  # the cell's calls
+        try:
+            t0 = time.process_time()
+            with contextlib.redirect_stdout(buf):
+                status = main(["run", str(ROOT / "recipes/heater.yaml"), "--seed", "0", "--out", out, *extra])
+            cpu = time.process_time() - t0
+        finally:
+            BulletClient.__getattr__ = lookup  # type: ignore[method-assign]
         if status != 0:
             raise SystemExit(f"the heater run failed (status {status})")
         last = (Path(out) / "run.jsonl").read_text().splitlines()[-1]
         sim = float(json.loads(last)["t"])
-    return sim / cpu, sim
+    return sim / cpu, sim, physics[0]
 
 
 # ----------------------------------------------------------------------------- 2. tree tick
@@ -238,14 +264,15 @@ def main() -> None:
         plan_s, calc_s = ruckig_costs(cell, moves[:10])
         chain_s, pin_s = kinematics_costs(cell, rng)
     if not args.quick:
-        speed, sim = heater_run_speed()
-        rows.append((f"heater run ({sim:.1f} s simulated), sim / CPU time", f"{speed:.1f} x real time",
-                     f"raw stepping at {SIM_RATE_HZ} Hz: {raw:.1f} x", f"{raw / speed:.1f} x slower",
-                     ">= 15 x real time, <= 3 x raw"))
-        body, body_sim = heater_run_speed(whole_body=True)
-        rows.append((f"heater run, whole-body safety (--safety-samples; {body_sim:.1f} s simulated), sim / CPU",
-                     f"{body:.1f} x real time", f"raw stepping at {SIM_RATE_HZ} Hz: {raw:.1f} x",
-                     f"{raw / body:.1f} x slower", ">= 15 x real time, <= 3 x raw"))
+        for label, whole_body in (("", False), (", whole-body safety (--safety-samples)", True)):
+            speed, sim, physics = heater_run_speed(whole_body)
+            rows.append((f"heater run{label} ({sim:.1f} s simulated), sim / CPU time", f"{speed:.1f} x real time",
+                         f"raw stepping at {SIM_RATE_HZ} Hz: {raw:.1f} x", f"{raw / speed:.1f} x slower",
+                         ">= 15 x real time, <= 3 x raw"))
+            rows.append((f"heater run{label}: its physics alone (CPU in stepSimulation)",
+                         f"{sim / physics:.1f} x real time ({physics * speed / sim:.0%} of the run)",
+                         f"raw stepping at {SIM_RATE_HZ} Hz: {raw:.1f} x", f"{raw * physics / sim:.1f} x slower",
+                         "-"))
     else:
         rows.append(("raw pybullet stepping of the cell", "-", f"{raw:.1f} x real time at {SIM_RATE_HZ} Hz", "-", "-"))
     ours, ref, nodes, plain_nodes = tick_cost()

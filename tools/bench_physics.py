@@ -3,6 +3,7 @@
 
     .venv/bin/python tools/bench_physics.py [--iterations 100 50 25]
     .venv/bin/python tools/bench_physics.py --runs [--iterations 100 50]
+    .venv/bin/python tools/bench_physics.py --contacts [--safety-samples]
 
 For each pybullet solver-iteration count, the robot picks each of the heater's robot parts and
 places it beside the fixture (as ``tests/skills/test_cell.py`` does); printed per setting: grasps
@@ -11,6 +12,10 @@ simulated seconds per CPU second. With ``--runs``: every shipped recipe (``cobot
 recipes/NAME.yaml --seed 0``) and ``cobot demo --seed 0`` per setting, with the run's result,
 cycle time, actions, the perceived states (joins) in order, trajectories, the smallest
 separation, peak ratios, the worst tracking errors and the CPU time inside ``stepSimulation``.
+With ``--contacts``: where the physics' CPU goes in ``cobot run recipes/heater.yaml --seed 0``
+(whole-body safety with ``--safety-samples``): every control period's 4 steps timed (this
+thread's CPU) with the contact points pybullet reports after them, the step's cost grouped by
+how many there are and by whether the robot holds a part, against the same cell stepped idle.
 """
 
 from __future__ import annotations
@@ -151,12 +156,63 @@ def runs(iterations: list[int]) -> None:
               f"| {m['track'] * 1000:.2f} mrad / {m['track_tool'] * 1000:.2f} mm | {m['cpu']:.1f} s ({m['step_cpu']:.1f} s) |")
 
 
+def contacts(whole_body: bool) -> None:
+    """The physics' cost per step of the heater run by contact points (see the module doc)."""
+    from trees.cli import main as cobot
+
+    clock = time.thread_time  # this thread's CPU: other processes' load does not count
+    rows: list[tuple[float, int, bool]] = []
+    orig = Cell._control_period
+
+    def control_period(self: Cell) -> None:
+        for actor in self.actors:
+            actor.step(self.sim_time_s, cell_module.CONTROL_PERIOD_S)
+        t = clock()
+        for _ in range(cell_module.SUBSTEPS):
+            self.p.stepSimulation()
+        rows.append(((clock() - t) / cell_module.SUBSTEPS, len(self.p.getContactPoints()), self.held_part is not None))
+        self.sim_time_s += cell_module.CONTROL_PERIOD_S
+
+    Cell._control_period = control_period  # type: ignore[method-assign]
+    try:
+        with tempfile.TemporaryDirectory() as out, contextlib.redirect_stdout(io.StringIO()):
+            extra = ["--safety-samples", str(Path(out) / "safety.jsonl")] if whole_body else []
+            status = cobot(["run", str(ROOT / "recipes" / "heater.yaml"), "--seed", "0", "--out", out, *extra])
+    finally:
+        Cell._control_period = orig  # type: ignore[method-assign]
+    with Cell(load_model("heater"), np.random.default_rng(0)) as cell:
+        t = clock()
+        for _ in range(2000):
+            cell.p.stepSimulation()
+        idle = (clock() - t) / 2000
+    cost = np.array([r[0] for r in rows])
+    count = np.array([r[1] for r in rows])
+    held = np.array([r[2] for r in rows])
+    print(f"heater run{' (whole-body safety)' if whole_body else ''}, exit {status}: {len(rows)} control periods, "
+          f"a step {cost.mean() * 1e6:.0f} us on average (median {np.median(cost) * 1e6:.0f}); the cell idle: "
+          f"{idle * 1e6:.0f} us a step")
+    print("| contact points | robot holds a part | periods | us a step (mean) | share of the physics |")
+    print("| --- | --- | --- | --- | --- |")
+    for lo, hi in ((0, 10), (10, 20), (20, 30), (30, 1000)):
+        for h in (False, True):
+            sel = (count >= lo) & (count < hi) & (held == h)
+            if sel.any():
+                print(f"| {lo}-{min(hi, 999) - 1} | {'yes' if h else 'no'} | {int(sel.sum())} "
+                      f"| {cost[sel].mean() * 1e6:.0f} | {cost[sel].sum() / cost.sum():.0%} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--iterations", type=int, nargs="+", default=None,
                     help="solver iterations to compare (default 100 50 25; with --runs 100 50)")
     ap.add_argument("--runs", action="store_true", help="every shipped recipe and the demo, per setting")
+    ap.add_argument("--contacts", action="store_true",
+                    help="the heater run's physics cost per step by contact points (and held parts)")
+    ap.add_argument("--safety-samples", action="store_true", help="with --contacts: under whole-body safety")
     args = ap.parse_args()
+    if args.contacts:
+        contacts(args.safety_samples)
+        return
     if args.runs:
         runs(args.iterations or [100, 50])
         return
