@@ -69,14 +69,15 @@ def test_repeated_single_time_evaluations_are_answered_bit_for_bit(kin: Kinemati
         plan_point_to_point(np.zeros(6), np.full(6, 0.4), limits, kin),
         plan_path([np.zeros(6), np.full(6, 0.2), np.full(6, 0.4)], limits, kin),
     ):
-        ts = np.linspace(0.0, traj.duration_s, 7)
+        ts = np.append(np.linspace(0.0, traj.duration_s, 41), traj.duration_s + 0.1)
         fresh = traj.evaluate(ts)  # a batch is never remembered
         for k, t in enumerate(ts):
-            first = traj.evaluate(np.array([t]))
+            first = traj.evaluate(np.array([t]))  # one time: each planner's own one-time form
+            assert [a[0].tobytes() for a in first] == [b[k].tobytes() for b in fresh]
             first[0][0, 0] = np.nan  # a caller's change must not reach the remembered copy
             again = traj.evaluate(np.array([t]))
             for a, b in zip(again, fresh, strict=True):
-                assert np.array_equal(a[0], b[k])
+                assert a[0].tobytes() == b[k].tobytes()
 
 
 def test_jacobian_matches_finite_differences(kin: Kinematics) -> None:
@@ -152,7 +153,11 @@ def test_ruckig_evaluator_matches_at_time(limits: Limits) -> None:
         tr = ruckig.Trajectory(6)
         otg.calculate(inp, tr)
         ts = np.linspace(0.0, tr.duration + 0.2, 97)
-        q, dq, ddq = JerkProfile(tr, 6)(ts)
+        prof = JerkProfile(tr, 6)
+        q, dq, ddq = prof(ts)
+        for k in range(0, len(ts), 8):  # one time at a time (the executor's query): the same bits
+            one = prof(ts[k:k + 1])
+            assert [a.tobytes() for a in one] == [b[k:k + 1].tobytes() for b in (q, dq, ddq)]
         ref = np.array([np.concatenate(tr.at_time(float(t))[:3]) for t in ts if t <= tr.duration])
         n = ref.shape[0]
         assert np.allclose(q[:n], ref[:, :6], atol=1e-9)
