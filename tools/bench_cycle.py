@@ -11,7 +11,10 @@ their planned time-optimal durations, human steps as modelled), their ratio, the
 cycle with both agents at work, the smallest separation and whether the run ended final; then
 the means per input and mode, and concurrent / sequential in the same run.
 
-Usage: ``python tools/bench_cycle.py [--seeds N] [--only recipe|policy] [--dispatch D] [--symbolic]``
+Usage: ``python tools/bench_cycle.py [--seeds N] [--only recipe|policy] [--dispatch D] [--symbolic]
+[--safety tool-point|whole-body] [--forecast on|off|both]`` (whole-body: each run also prints the
+control periods the online scaler slowed, the moves planned at a forecast cap and the violations;
+``--forecast both`` runs each twice, planned at the cell's limit, ``:off``, and at the forecast, ``:on``)
 (``--symbolic``: the symbolic world, one second per step, a few seconds in all).
 """
 
@@ -48,7 +51,8 @@ def demo_profile(directory: Path) -> Profile:
     return store.load()
 
 
-def one_run(kind: str, concurrent: bool, seed: int, symbolic: bool, profile: Profile) -> dict[str, Any]:
+def one_run(kind: str, concurrent: bool, seed: int, symbolic: bool, profile: Profile,
+            safety: str = "tool-point", forecast: bool = True) -> dict[str, Any]:
     recipe = load_recipe(ROOT / "recipes" / "heater.yaml")
     model = recipe.model
     tree = (compile_recipe(recipe, concurrent=concurrent) if kind == "recipe"
@@ -60,7 +64,16 @@ def one_run(kind: str, concurrent: bool, seed: int, symbolic: bool, profile: Pro
     else:
         from skills.simworld import SimWorld
 
-        world = SimWorld(model, seed=seed)
+        samples: list[float] = []
+
+        def sink(record: dict[str, Any]) -> None:
+            if record.get("record") == "sample":
+                samples.append(float(record["scale"]))
+
+        world = SimWorld(model, seed=seed, safety=safety,
+                         safety_samples=sink if safety == "whole-body" else None)
+        if not forecast:
+            world.cell.speed_forecast = None  # planned at the cell's limit, slowed online only
     try:
         result = run(tree, world, RunLog())
     finally:
@@ -69,6 +82,12 @@ def one_run(kind: str, concurrent: bool, seed: int, symbolic: bool, profile: Pro
             close()
     report = cycle_report(result)
     report["pfl_time_s"] = getattr(getattr(world, "monitor", None), "pfl_time_s", None)
+    if not symbolic and safety == "whole-body":
+        report["slowed"] = sum(1 for s in samples if s < 1.0 - 1e-9)
+        report["samples"] = len(samples)
+        report["violations"] = sum((t.get("safety") or {}).get("violations", 0)
+                                   for t in result.log.of("trajectory"))
+        report["capped"] = sum(1 for t in result.log.of("trajectory") if t.get("tool_speed_cap") is not None)
     return report
 
 
@@ -78,9 +97,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", choices=("recipe", "policy"))
     parser.add_argument("--symbolic", action="store_true")
     parser.add_argument("--dispatch", choices=("sequential", "concurrent"), help="only this dispatch")
+    parser.add_argument("--safety", choices=("tool-point", "whole-body"), default="tool-point",
+                        help="the cell's safety (whole-body: also the samples the online scaler slowed)")
+    parser.add_argument("--forecast", choices=("on", "off", "both"), default="on",
+                        help="whole-body: plan moves at the forecast allowed speed (both: each run twice)")
     args = parser.parse_args(argv)
     kinds = [args.only] if args.only else ["recipe", "policy"]
     modes = [args.dispatch] if args.dispatch else ["sequential", "concurrent"]
+    if args.safety == "whole-body" and args.forecast != "on":
+        modes = [f"{m}{tag}" for m in modes for tag in ((":off", ":on") if args.forecast == "both" else (":off",))]
     with tempfile.TemporaryDirectory() as tmp:
         profile = demo_profile(Path(tmp))
     rows: dict[tuple[str, str], list[dict[str, Any]]] = {}
@@ -90,14 +115,17 @@ def main(argv: list[str] | None = None) -> int:
         for mode in modes:
             for seed in range(args.seeds):
                 t0 = time.perf_counter()
-                r = one_run(kind, mode == "concurrent", seed, args.symbolic, profile)
+                r = one_run(kind, mode.startswith("concurrent"), seed, args.symbolic, profile,
+                            args.safety, not mode.endswith(":off"))
                 wall = time.perf_counter() - t0
                 rows.setdefault((kind, mode), []).append(r)
                 both = 100 * r["both_s"] / r["cycle_s"] if r["cycle_s"] else 0.0
                 sep = r["min_separation"]
                 print(f"{kind:7} {mode:10} {seed:4d} {r['cycle_s']:8.2f} {r['lower_bound_s']:8.2f} "
                       f"{r['cycle_to_bound'] or 0:6.2f} {both:7.1f} "
-                      f"{sep if sep is not None else float('nan'):9.3f} {r['status']:>6} {wall:6.1f}", flush=True)
+                      f"{sep if sep is not None else float('nan'):9.3f} {r['status']:>6} {wall:6.1f}"
+                      + (f"  slowed {r['slowed']}/{r['samples']} capped {r['capped']} violations {r['violations']}"
+                         if "slowed" in r else ""), flush=True)
     print()
     print(f"{'input':7} {'dispatch':10} {'cycle s':>8} {'bound s':>8} {'ratio':>6} {'both %':>7} {'final':>6}")
     for kind in kinds:
@@ -110,9 +138,16 @@ def main(argv: list[str] | None = None) -> int:
             both = statistics.mean(100 * r["both_s"] / r["cycle_s"] for r in rs if r["cycle_s"])
             final = sum(r["status"] == "final" for r in rs)
             means[mode] = cycle
-            print(f"{kind:7} {mode:10} {cycle:8.2f} {bound:8.2f} {ratio:6.2f} {both:7.1f} {final:3d}/{len(rs)}")
-        if len(means) == 2:
-            print(f"{kind:7} concurrent / sequential cycle: {means['concurrent'] / means['sequential']:.3f}")
+            extra = ""
+            if all("slowed" in r for r in rs):
+                extra = (f"  slowed {statistics.mean(r['slowed'] for r in rs):.0f} of "
+                         f"{statistics.mean(r['samples'] for r in rs):.0f}, "
+                         f"violations {sum(r['violations'] for r in rs)}")
+            print(f"{kind:7} {mode:10} {cycle:8.2f} {bound:8.2f} {ratio:6.2f} {both:7.1f} {final:3d}/{len(rs)}{extra}")
+        for tag in ("", ":off", ":on"):
+            if f"concurrent{tag}" in means and f"sequential{tag}" in means:
+                print(f"{kind:7} concurrent / sequential cycle{tag}: "
+                      f"{means[f'concurrent{tag}'] / means[f'sequential{tag}']:.3f}")
     return 0
 
 

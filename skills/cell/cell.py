@@ -6,6 +6,7 @@ Its hook and result types are in :mod:`skills.cell.types`, pick and place in
 from __future__ import annotations
 
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -106,6 +107,9 @@ class Cell(PickAndPlace):
         self.limits: Limits = self.kin.limits()
         self.T_world_base = np.eye(4)
         self.monitors: list[Monitor] = []
+        #: Whole-body safety: the tool-speed cap [m/s] to plan a move through joint waypoints
+        #: (n, 6) [rad] at, or None for the cell's limit (:mod:`skills.simworld.forecasting`).
+        self.speed_forecast: Callable[[NDArray[np.float64]], float | None] | None = None
         self.actors: list[Actor] = []
         self.bodies: dict[str, int] = {}
         self.part_ids: dict[str, int] = {}
@@ -295,12 +299,14 @@ class Cell(PickAndPlace):
             yield
 
     # ------------------------------------------------------------------ execution
-    def execute_steps(self, traj: Trajectory) -> Steps[ExecutionReport]:
+    def execute_steps(self, traj: Trajectory, tool_speed_cap: float | None = None) -> Steps[ExecutionReport]:
         """Run a verified trajectory with the joint trajectory controller at 125 Hz.
 
         Each control period: the monitors give the speed scale (their minimum), the actors
         step, the command is re-timed online (:class:`skills.motion.TimeScaler`), sent as
         position + velocity targets, and the physics steps 4 x 2 ms.
+
+        ``tool_speed_cap`` [m/s]: the forecast cap the trajectory was planned at (reported).
 
         Raises:
             InvalidInputError: the trajectory does not start at the measured joint positions.
@@ -376,6 +382,7 @@ class Cell(PickAndPlace):
             end_s=self.sim_time_s,
             safety=next((mon.trajectory_summary() for mon in self.monitors  # type: ignore[attr-defined]
                          if hasattr(mon, "trajectory_summary")), None),
+            tool_speed_cap=tool_speed_cap,
         )
 
     # ------------------------------------------------------------------ motions
@@ -391,10 +398,19 @@ class Cell(PickAndPlace):
         T[:3, 3] = as_vector("position", position, 3)
         return T
 
+    def _planning_limits(self, waypoints: NDArray[np.float64]) -> tuple[Limits, float | None]:
+        """The limits to plan a move through joint ``waypoints`` at: the cell's, with the tool
+        speed capped where :attr:`speed_forecast` gives a lower cap (and that cap)."""
+        cap = None if self.speed_forecast is None else self.speed_forecast(waypoints)
+        if cap is None or not cap < self.limits.tool_speed:
+            return self.limits, None
+        return self.limits.with_tool_speed(cap), float(cap)
+
     def move_joints_steps(self, q_goal: NDArray[np.float64] | tuple[float, ...]) -> Steps[ExecutionReport]:
         """Point-to-point move (ruckig, verified) from the measured joints to ``q_goal`` [rad]."""
         q_now, _ = self.joint_state()
-        return (yield from self.execute_steps(plan_point_to_point(q_now, q_goal, self.limits, self.kin)))
+        limits, cap = self._planning_limits(np.array([q_now, as_vector("q_goal", q_goal, 6)]))
+        return (yield from self.execute_steps(plan_point_to_point(q_now, q_goal, limits, self.kin), cap))
 
     def move_through_steps(self, positions: list[NDArray[np.float64]]) -> Steps[ExecutionReport]:
         """A toppra path through TCP positions [m] (tool down), each solved by IK from the last."""
@@ -402,7 +418,8 @@ class Cell(PickAndPlace):
         wps = [q_now]
         for p in positions:
             wps.append(self.ik_world(self.tcp_target(p), wps[-1]))
-        return (yield from self.execute_steps(plan_path(np.array(wps), self.limits, self.kin)))
+        limits, cap = self._planning_limits(np.array(wps))
+        return (yield from self.execute_steps(plan_path(np.array(wps), limits, self.kin), cap))
 
     # ------------------------------------------------------------------ blocking forms
     # Every motion exists as a generator (``*_steps``) that sets the commands of one control

@@ -105,6 +105,8 @@ class ExecutionReport:
         human_in_zone: whether any monitor reported a human in the zone (None without one).
         start_s / end_s: simulated time at its start and end [s].
         safety: the summary of a monitor with ``trajectory_summary()`` (None without one).
+        tool_speed_cap: the tool speed [m/s] the move was planned at when a forecast of the
+            speed safety allows capped it (None: the cell's limit).
     """
 
     planner: str
@@ -122,6 +124,7 @@ class ExecutionReport:
     start_s: float = 0.0
     end_s: float = 0.0
     safety: dict[str, Any] | None = None
+    tool_speed_cap: float | None = None
 
 
 @dataclass(frozen=True)

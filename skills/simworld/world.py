@@ -171,6 +171,10 @@ class SimWorld:
             self.monitor = WholeBodyMonitor(proximity, [p.name for p in body_parts(self.human)],
                                             load_limits(), params=CELL_SSM, on_sample=recorder)
             self.cell.monitors.append(self.monitor)
+            from skills.simworld.forecasting import CellForecast
+
+            # moves are planned at the speed this monitor will allow along them (docs/running.md)
+            self.cell.speed_forecast = CellForecast(self)
         self.perception = Perception(self.model, surfaces=surfaces or None)
         #: Real-human mode (see :meth:`_poll_humans`); None: the simulated human acts at once.
         self.confirm = confirm

@@ -101,6 +101,9 @@ class Observer:
         reports = getattr(self.world, "reports", None) or []
         for report in reports[self._reports:]:
             fields = {name: _plain(getattr(report, name, None)) for name in TRAJECTORY_FIELDS}
+            cap = getattr(report, "tool_speed_cap", None)
+            if cap is not None:  # planned at a forecast of the speed safety allows
+                fields["tool_speed_cap"] = _plain(cap)
             self.log.emit("trajectory", now, action=self._current_robot_action(), **fields)
         self._reports = len(reports)
         notes = getattr(self.world, "deviation_log", None) or []

@@ -1,0 +1,226 @@
+"""The speed the whole-body monitor will allow along a path, forecast before the move is planned.
+
+A robot motion that runs near the person is planned at the speed that the monitor
+(:class:`skills.safety.monitor.WholeBodyMonitor`) will allow along it, so that the online
+re-timing has to slow it only for what changes while it runs.  Input: the robot's points along
+the path (``points[k, j]``: robot point ``j`` at path sample ``k``, each with a radius; the tool
+point first), the person's body capsules that the move may meet (the current pose and the poses
+that the person's current step leads to), each flagged where it could be clamped, and the
+robot's payload.
+
+For one body part ``i`` of region ``R`` at distance ``d`` from a robot point whose speed at
+scale 1 the monitor takes as ``N`` (the planned speed times ``1 + TRACKING_MARGIN``), the
+monitor's scale stays 1 while
+
+    f max(v_ssm(d, N), v_pfl,R) >= N            (f = SPEED_PLANNING_FRACTION)
+
+(:meth:`WholeBodyMonitor.allowed`).  :func:`sustainable_speed` is the largest such ``N``: at
+least ``f v_pfl,R`` (the PFL term does not depend on ``N``), more where SSM alone allows it.  A
+robot point that moves ``rho`` times as far as the tool point per step of the path moves
+``rho`` times as fast, so the tool-speed cap of the move is
+
+    cap = min over k, j, i of  sustainable_i(d_kji) / ((1 + TRACKING_MARGIN) rho_kj)
+
+over the PFL parts (those with a force limit) within :data:`FORECAST_RANGE_M` of the path.
+
+Keep-out parts (head, neck) do not lower the cap: SSM alone rules them, and the executor's
+braking scales with the planned speed (``a = scale_rate N``), so a move planned slower is
+allowed *less* speed near them, never more (at 0.5 m from the neck: 0.136 m/s for a move
+planned at 1 m/s, 0.074 m/s for one planned at 0.5 m/s).  When SSM would slow the capped move
+near such a part, ``f v_ssm(d, N) < N``, the move is not capped at all: the cap would lower
+the speed SSM allows there, and the online scaler slows it near that part in any case.
+
+The forecast is a plan, not a guarantee: the monitor still checks every control period.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from skills.safety.capsules import capsule_distances
+from skills.safety.monitor import WholeBodyMonitor
+from skills.safety.pfl import effective_robot_mass
+from skills.safety.separation import SPEED_PLANNING_FRACTION
+
+#: The monitor's margin on the planned speed of a robot point (``skills.simworld.proximity``:
+#: the measured speed runs up to 8 % above the commanded one while the scale changes).
+TRACKING_MARGIN = 0.08
+#: The monitor's look-ahead distance (``skills.simworld.proximity``): robot geometry up to this
+#: much [m] farther than the nearest from a body part is held to the nearest one's allowed speed.
+LOOKAHEAD_M = 0.10
+#: Body parts farther than this from every robot point of the path [m] do not enter the
+#: forecast (the whole-body proximity reports nothing beyond 1.5 m).
+FORECAST_RANGE_M = 1.5
+#: Path steps shorter than this at the tool [m] give no speed ratio (a turn on the spot: the
+#: joint speed limits bound it, not the tool speed).
+MIN_TOOL_STEP_M = 1e-4
+#: No cap below this [m/s]: a move planned that slowly would be slower than one planned at the
+#: limit and slowed online.
+MIN_CAP_M_S = 0.05
+
+
+class Capsule(Protocol):
+    """A body part as :class:`skills.human.body.BodyPart` gives it."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def region(self) -> str: ...
+    @property
+    def a(self) -> tuple[float, float, float]: ...
+    @property
+    def b(self) -> tuple[float, float, float]: ...
+    @property
+    def radius(self) -> float: ...
+
+
+@dataclass(frozen=True)
+class BodyCapsule:
+    """A body capsule for the forecast: ``part`` named as the monitor names it, its ISO
+    ``region``, end points ``a``, ``b`` and ``radius`` [m], ``clamped``: where it could be
+    pinched (quasi-static limits)."""
+
+    part: str
+    region: str
+    a: tuple[float, float, float]
+    b: tuple[float, float, float]
+    radius: float
+    clamped: bool
+
+    @classmethod
+    def of(cls, capsule: Capsule, clamped: bool) -> BodyCapsule:
+        return cls(capsule.name, capsule.region, tuple(capsule.a), tuple(capsule.b),  # type: ignore[arg-type]
+                   float(capsule.radius), bool(clamped))
+
+
+@dataclass(frozen=True)
+class Forecast:
+    """The forecast of one move: ``cap`` [m/s] the tool speed to plan at (None: plan at the
+    cell's limit), the body ``part`` (and ``region``) that sets it or that ruled out a cap, its
+    least ``distance`` [m] from the path, and ``why`` in words."""
+
+    cap: float | None
+    part: str | None
+    region: str | None
+    distance: float | None
+    why: str
+
+
+def sustainable_speed(monitor: WholeBodyMonitor, region: str, distance: float, robot_mass_kg: float,
+                      clamped: bool, top: float, tolerance: float = 1e-4) -> float:
+    """The largest speed ``N`` <= ``top`` [m/s] at scale 1 of a robot point ``distance`` [m] from
+    a body part of ``region`` at which the monitor's scale stays 1:
+    ``f max(v_ssm(distance, N), v_pfl) >= N`` (module doc); 0 for a keep-out region where SSM
+    allows no such speed."""
+    f = SPEED_PLANNING_FRACTION
+    lim = monitor.limits[region]
+    v_pfl = 0.0 if lim.keep_out else lim.max_speed(robot_mass_kg, clamped)
+
+    def holds(n: float) -> bool:
+        return f * max(monitor.ssm.speed(distance, n), v_pfl) >= n
+
+    if holds(top):
+        return top
+    # holds(f v_pfl) by construction; SSM's speed grows with N (faster braking), but more
+    # slowly than N beyond the crossing: bisect for it.
+    lo, hi = min(f * v_pfl, top), top
+    while hi - lo > tolerance:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if holds(mid) else (lo, mid)
+    return lo
+
+
+def _speed_ratios(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``rho[k, j]``: how far robot capsule ``j`` (the farther-moving of its end points) moves
+    per metre of the tool point (capsule 0's ``a``) on the path step into sample ``k`` and out
+    of it (the larger of the two); 0 where the tool point hardly moves."""
+    steps = np.maximum(np.linalg.norm(np.diff(a, axis=0), axis=2), np.linalg.norm(np.diff(b, axis=0), axis=2))
+    tool = np.linalg.norm(np.diff(a[:, :1], axis=0), axis=2)
+    ratio = np.where(tool > MIN_TOOL_STEP_M, steps / np.maximum(tool, MIN_TOOL_STEP_M), 0.0)
+    rho = np.zeros(a.shape[:2])
+    rho[:-1] = ratio
+    rho[1:] = np.maximum(rho[1:], ratio)
+    return rho
+
+
+def forecast(monitor: WholeBodyMonitor, robot_a: NDArray[np.float64], robot_b: NDArray[np.float64],
+             radii: Sequence[float], bodies: Iterable[BodyCapsule], payload_kg: float,
+             tool_limit: float) -> Forecast:
+    """The tool-speed cap of a move (module doc).
+
+    Args:
+        monitor: the cell's whole-body monitor (its SSM constants and body-region limits).
+        robot_a, robot_b: (K >= 2, J, 3) end points [m] of the robot's capsules at the path's
+            samples; capsule 0's ``a`` is the tool point.
+        radii: (J,) the capsules' radii [m].
+        bodies: the body capsules the move may meet.
+        payload_kg: the robot's payload [kg] (gripper and carried parts).
+        tool_limit: the cell's tool-speed limit [m/s] (the cap is never above it).
+    """
+    ra, rb = np.asarray(robot_a, dtype=float), np.asarray(robot_b, dtype=float)
+    if ra.ndim != 3 or ra.shape[0] < 2 or ra.shape[2] != 3 or rb.shape != ra.shape:
+        raise ValueError(f"robot_a, robot_b: expected two (K >= 2, J, 3) arrays, got {ra.shape} and {rb.shape}")
+    k_n, j_n = ra.shape[:2]
+    r = np.asarray(radii, dtype=float)
+    if r.shape != (j_n,):
+        raise ValueError(f"radii: expected {j_n} values, got {r.shape}")
+    body = sorted(bodies, key=lambda b: (b.part, b.clamped, b.a, b.b))
+    if not body:
+        return Forecast(None, None, None, None, "nobody near")
+    ha = np.array([b.a for b in body], dtype=float)
+    hb = np.array([b.b for b in body], dtype=float)
+    hr = np.array([b.radius for b in body], dtype=float)
+    d = capsule_distances(ra.reshape(-1, 3), rb.reshape(-1, 3), np.tile(r, k_n), ha, hb, hr)[0]
+    d = d.reshape(k_n, j_n, len(body))
+    rho = _speed_ratios(ra, rb)
+    m_r = effective_robot_mass(payload_kg)
+    near = sorted((float(d[:, :, i].min()), body[i].part, i) for i in range(len(body)))
+    top = tool_limit * (1.0 + TRACKING_MARGIN) * max(1.0, float(rho.max()))
+    cap, setter = tool_limit, None
+    for dist, _, i in near:
+        b = body[i]
+        if dist >= FORECAST_RANGE_M or monitor.limits[b.region].keep_out:
+            continue
+        # Each robot capsule at its least distance with its largest speed ratio (decoupled:
+        # conservative); the nearest capsule need not be the fastest, and the monitor gives
+        # every robot geometry within LOOKAHEAD_M of the nearest the nearest one's speed.
+        for j in range(j_n):
+            dj, rj = float(d[:, j, i].min()), float(rho[:, j].max())
+            if dj >= FORECAST_RANGE_M or rj <= 0.0:
+                continue
+            if dj <= dist + LOOKAHEAD_M:
+                dj = dist
+            n = sustainable_speed(monitor, b.region, dj, m_r, b.clamped, top)
+            c = n / ((1.0 + TRACKING_MARGIN) * rj)
+            if c < cap:
+                cap, setter = c, (b, dj)
+    if setter is not None:
+        # A keep-out part that SSM would slow the capped move for: leave it uncapped (planned
+        # slower, the move would be allowed less speed near that part, never more).
+        for dist, _, i in near:
+            b = body[i]
+            if dist >= FORECAST_RANGE_M or not monitor.limits[b.region].keep_out:
+                continue
+            for j in range(j_n):
+                dj, rj = float(d[:, j, i].min()), float(rho[:, j].max())
+                n = (1.0 + TRACKING_MARGIN) * rj * cap
+                if dj < FORECAST_RANGE_M and rj > 0.0 and SPEED_PLANNING_FRACTION * monitor.ssm.speed(dj, n) < n:
+                    return Forecast(None, b.part, b.region, dj,
+                                    f"{b.part} {dj:.3f} m from the path: SSM would slow a move capped at "
+                                    f"{cap:.3f} m/s there, and slower planning is allowed less")
+    if setter is None:
+        return Forecast(None, None, None, None, "the tool limit holds along the path")
+    b, dist = setter
+    if cap < MIN_CAP_M_S:
+        return Forecast(None, b.part, b.region, dist, f"a cap of {cap:.3f} m/s is below {MIN_CAP_M_S} m/s")
+    return Forecast(cap, b.part, b.region, dist,
+                    f"{b.part} ({b.region}{', clamped' if b.clamped else ''}) {dist:.3f} m from the path")
+
+
+__all__ = ["FORECAST_RANGE_M", "LOOKAHEAD_M", "MIN_CAP_M_S", "TRACKING_MARGIN", "BodyCapsule",
+           "Forecast", "forecast", "sustainable_speed"]

@@ -1,0 +1,97 @@
+"""The forecast of the speed whole-body safety allows along a path, against hand-computed values
+(:mod:`skills.safety.forecast`), and the cell planning a move at it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from skills.safety.forecast import TRACKING_MARGIN, BodyCapsule, forecast, sustainable_speed
+from skills.safety.monitor import WholeBodyMonitor
+from skills.safety.pfl import load_limits
+from skills.safety.separation import SPEED_PLANNING_FRACTION, SsmParameters
+
+F = SPEED_PLANNING_FRACTION
+
+
+def _monitor() -> WholeBodyMonitor:
+    return WholeBodyMonitor(lambda t, s: None, [], load_limits(), params=SsmParameters(reaction_time=0.016))
+
+
+def _hand_clamped_speed() -> float:
+    """Hand, quasi-static (clamped): 140 N, m_H 0.6 kg, k 75 N/mm; robot 28.4 / 2 kg, no payload."""
+    mu = 1.0 / (1.0 / 0.6 + 1.0 / 14.2)
+    return 140.0 / math.sqrt(mu * 75_000.0)
+
+
+def _path(y: float, ratio: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """A tool point moving 0.4 m along x at height 0.2 m and offset ``y``; a second capsule (a
+    point 0.5 m above) moving ``ratio`` times as far."""
+    xs = np.linspace(0.0, 0.4, 9)
+    tool = np.stack([xs, np.full(9, y), np.full(9, 0.2)], axis=1)
+    other = np.stack([xs * ratio, np.full(9, y), np.full(9, 0.7)], axis=1)
+    a = np.stack([tool, other], axis=1)
+    return a, a.copy()
+
+
+def _hand(y: float = 0.0, clamped: bool = True) -> BodyCapsule:
+    return BodyCapsule("left_hand", "hand", (0.2, y, 0.0), (0.2, y, 0.0), 0.05, clamped)
+
+
+def test_a_clamped_hand_near_the_path_sets_the_cap_at_its_quasi_static_speed() -> None:
+    mon = _monitor()
+    v = _hand_clamped_speed()
+    assert v == pytest.approx(0.6738, abs=1e-4)
+    # 0.2 m - 0.05 m - 0.05 m: 0.1 m, well inside S_p at rest (0.422 m): PFL alone.
+    assert sustainable_speed(mon, "hand", 0.1, 14.2, True, 2.0) == pytest.approx(F * v, abs=1e-9)
+    fc = forecast(mon, *_path(0.0), [0.05, 0.05], [_hand()], 0.0, 1.0)
+    assert fc.cap == pytest.approx(F * v / (1 + TRACKING_MARGIN), abs=1e-6)  # 0.5989 m/s
+    assert (fc.part, fc.region) == ("left_hand", "hand")
+    assert fc.distance == pytest.approx(0.2 - 0.05 - 0.05)
+
+
+def test_a_robot_point_that_moves_twice_as_far_halves_the_cap() -> None:
+    mon = _monitor()
+    body = [BodyCapsule("left_hand", "hand", (0.2, 0.0, 0.7), (0.2, 0.0, 0.7), 0.05, True)]
+    fc = forecast(mon, *_path(0.0, ratio=2.0), [0.05, 0.05], body, 0.0, 1.0)
+    assert fc.cap == pytest.approx(F * _hand_clamped_speed() / (1 + TRACKING_MARGIN) / 2.0, abs=1e-6)
+
+
+def test_free_hand_allows_the_tool_limit_and_far_parts_do_not_count() -> None:
+    mon = _monitor()
+    # Unclamped hand: 280 N transient, 1.347 m/s: f 1.347 > 1.08, the tool limit holds.
+    assert forecast(mon, *_path(0.0), [0.05, 0.05], [_hand(clamped=False)], 0.0, 1.0).cap is None
+    far = forecast(mon, *_path(3.0), [0.05, 0.05], [_hand()], 0.0, 1.0)
+    assert far.cap is None and far.why == "the tool limit holds along the path"
+
+
+def test_the_sustainable_speed_is_the_largest_the_monitor_keeps_at_scale_1() -> None:
+    mon = _monitor()
+    for d in (0.6, 1.0, 1.3):
+        n = sustainable_speed(mon, "chest", d, 14.2, False, 2.0)
+        v_pfl = mon.limits["chest"].max_speed(14.2, False)
+        assert F * max(mon.ssm.speed(d, n), v_pfl) >= n - 1e-9
+        assert F * max(mon.ssm.speed(d, n + 1e-3), v_pfl) < n + 1e-3
+    # keep-out: no PFL term; inside S_p at rest nothing
+    assert sustainable_speed(mon, "neck", 0.3, 14.2, False, 2.0) == 0.0
+
+
+def test_a_keep_out_part_that_ssm_would_slow_the_capped_move_for_leaves_it_uncapped() -> None:
+    mon = _monitor()
+    # The neck 0.5 m from the path: at 0.6 m/s planned (a = 4 N) SSM allows far less.
+    neck = BodyCapsule("neck", "neck", (0.2, 0.65, 0.2), (0.2, 0.65, 0.3), 0.05, False)
+    assert F * mon.ssm.speed(0.5, 0.65) < 0.65
+    fc = forecast(mon, *_path(0.0), [0.05, 0.05], [_hand(), neck], 0.0, 1.0)
+    assert fc.cap is None and fc.part == "neck"
+    assert "SSM would slow a move capped at 0.599 m/s" in fc.why
+
+
+def test_bad_shapes_are_refused() -> None:
+    mon = _monitor()
+    a, b = _path(0.0)
+    with pytest.raises(ValueError, match="radii: expected 2 values"):
+        forecast(mon, a, b, [0.05], [_hand()], 0.0, 1.0)
+    with pytest.raises(ValueError, match="expected two"):
+        forecast(mon, a[:1], b[:1], [0.05, 0.05], [_hand()], 0.0, 1.0)
