@@ -15,9 +15,13 @@ monitor's scale stays 1 while
     f max(v_ssm(d, N), v_pfl,R) >= N            (f = SPEED_PLANNING_FRACTION)
 
 (:meth:`WholeBodyMonitor.allowed`).  :func:`sustainable_speed` is the largest such ``N``: at
-least ``f v_pfl,R`` (the PFL term does not depend on ``N``), more where SSM alone allows it.  A
-robot point that moves ``rho`` times as far as the tool point per step of the path moves
-``rho`` times as fast, so the tool-speed cap of the move is
+least ``f v_pfl,R`` (the PFL term does not depend on ``N``), more where SSM alone allows it.  The
+monitor takes ``N`` of the nearest robot point with that point's lever at the pose it measures
+now and the planned joint velocities of the next 0.3 s, and the nearest point lies on a
+capsule's surface, off its axis; so ``rho_kj``, how fast capsule ``j`` moves per unit of tool
+speed at path sample ``k``, is its fastest surface point (``max(|v_a|, |v_b|) + r |w|``) at
+sample ``k`` along the direction of every sample the look-ahead reaches, over the tool's speed
+there (:func:`lookahead_ratios`), and the tool-speed cap of the move is
 
     cap = min over k, j, i of  sustainable_i(d_kji) / ((1 + TRACKING_MARGIN) rho_kj)
 
@@ -59,6 +63,8 @@ FORECAST_RANGE_M = 1.5
 #: Path steps shorter than this at the tool [m] give no speed ratio (a turn on the spot: the
 #: joint speed limits bound it, not the tool speed).
 MIN_TOOL_STEP_M = 1e-4
+#: A tool lever below this [m per rad] gives no speed ratio (:func:`lookahead_ratios`).
+MIN_TOOL_LEVER_M = 0.01
 #: No cap below this [m/s]: a move planned that slowly would be slower than one planned at the
 #: limit and slowed online.
 MIN_CAP_M_S = 0.05
@@ -148,9 +154,43 @@ def _speed_ratios(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.
     return rho
 
 
+def lookahead_ratios(surface: NDArray[np.float64], tool: NDArray[np.float64], segments: NDArray[np.int_],
+                     tool_path: NDArray[np.float64], reach_m: float) -> NDArray[np.float64]:
+    """``rho[k, j]``: the speed of capsule ``j``'s fastest point per unit of tool speed, as the
+    monitor computes it at path sample ``k``.
+
+    The monitor takes a robot point's lever at the pose it measures now and applies it to the
+    planned joint velocities of the next 0.3 s (:mod:`skills.simworld.proximity`): at sample
+    ``k`` with a planned velocity ``s_m u_m`` of a later sample ``m`` (``u_m`` the direction of
+    ``m``'s segment), the point moves at ``surface[k, u_m] s_m``, and the tool's planned speed
+    ``tool[m] s_m`` is at most the cap.  So ``rho[k, j]`` is the largest
+    ``surface[k, segments[m], j] / tool[m]`` over the samples ``m`` from ``k - 1`` (the measured
+    pose lags the commanded one) to the last within ``reach_m`` [m] of tool path ahead of ``k``.
+    A sample where the tool's lever is below :data:`MIN_TOOL_LEVER_M` gives no ratio (a turn on
+    the spot: the joint speed limits bound it there, not the tool speed).
+
+    Args:
+        surface: (K, S, J) the largest speed [m/s] of any point of each capsule (its surface
+            included) at each sample, per unit joint speed [rad/s] along each segment's direction.
+        tool: (K,) the tool point's speed per unit joint speed along the sample's own segment.
+        segments: (K,) the segment whose direction each sample moves along.
+        tool_path: (K,) the tool point's path length [m] from the first sample.
+        reach_m: the tool path [m] the look-ahead can cover (its duration times the tool limit).
+    """
+    k_n = surface.shape[0]
+    rho = np.zeros((k_n, surface.shape[2]))
+    for k in range(k_n):
+        m = max(k - 1, 0)
+        while m < k_n and (m <= k or tool_path[m] - tool_path[k] <= reach_m):
+            if tool[m] > MIN_TOOL_LEVER_M:
+                rho[k] = np.maximum(rho[k], surface[k, segments[m]] / tool[m])
+            m += 1
+    return rho
+
+
 def forecast(monitor: WholeBodyMonitor, robot_a: NDArray[np.float64], robot_b: NDArray[np.float64],
              radii: Sequence[float], bodies: Iterable[BodyCapsule], payload_kg: float,
-             tool_limit: float) -> Forecast:
+             tool_limit: float, ratios: NDArray[np.float64] | None = None) -> Forecast:
     """The tool-speed cap of a move (module doc).
 
     Args:
@@ -161,6 +201,10 @@ def forecast(monitor: WholeBodyMonitor, robot_a: NDArray[np.float64], robot_b: N
         bodies: the body capsules the move may meet.
         payload_kg: the robot's payload [kg] (gripper and carried parts).
         tool_limit: the cell's tool-speed limit [m/s] (the cap is never above it).
+        ratios: (K, J) each capsule's speed per unit of tool speed as the monitor computes it
+            (:func:`lookahead_ratios`); None: from the end points' steps along the path (a
+            capsule that only turns about its own axis, or a look-ahead into a part of the path
+            where the tool moves more slowly, is then missed).
     """
     ra, rb = np.asarray(robot_a, dtype=float), np.asarray(robot_b, dtype=float)
     if ra.ndim != 3 or ra.shape[0] < 2 or ra.shape[2] != 3 or rb.shape != ra.shape:
@@ -177,7 +221,9 @@ def forecast(monitor: WholeBodyMonitor, robot_a: NDArray[np.float64], robot_b: N
     hr = np.array([b.radius for b in body], dtype=float)
     d = capsule_distances(ra.reshape(-1, 3), rb.reshape(-1, 3), np.tile(r, k_n), ha, hb, hr)[0]
     d = d.reshape(k_n, j_n, len(body))
-    rho = _speed_ratios(ra, rb)
+    rho = _speed_ratios(ra, rb) if ratios is None else np.asarray(ratios, dtype=float)
+    if rho.shape != (k_n, j_n):
+        raise ValueError(f"ratios: expected ({k_n}, {j_n}), got {rho.shape}")
     m_r = effective_robot_mass(payload_kg)
     near = sorted((float(d[:, :, i].min()), body[i].part, i) for i in range(len(body)))
     top = tool_limit * (1.0 + TRACKING_MARGIN) * max(1.0, float(rho.max()))
@@ -222,5 +268,5 @@ def forecast(monitor: WholeBodyMonitor, robot_a: NDArray[np.float64], robot_b: N
                     f"{b.part} ({b.region}{', clamped' if b.clamped else ''}) {dist:.3f} m from the path")
 
 
-__all__ = ["FORECAST_RANGE_M", "LOOKAHEAD_M", "MIN_CAP_M_S", "TRACKING_MARGIN", "BodyCapsule",
-           "Forecast", "forecast", "sustainable_speed"]
+__all__ = ["FORECAST_RANGE_M", "LOOKAHEAD_M", "MIN_CAP_M_S", "MIN_TOOL_LEVER_M", "TRACKING_MARGIN", "BodyCapsule",
+           "Forecast", "forecast", "lookahead_ratios", "sustainable_speed"]

@@ -23,7 +23,8 @@ from skills.cell.gripper import GRIPPER
 from skills.human import Insert, Pick, Place, Receive
 from skills.human.body import _pose, body_parts
 from skills.human.commands import HANDS
-from skills.safety.forecast import BodyCapsule, Forecast, forecast
+from skills.motion.online import LOOKAHEAD_S
+from skills.safety.forecast import BodyCapsule, Forecast, forecast, lookahead_ratios
 from skills.simworld.proximity import CLAMP_GAP_M
 
 #: Samples of the joint path per waypoint segment.
@@ -34,6 +35,8 @@ ARM_LINKS = ("upper_arm_link", "forearm_link", "wrist_1_link", "wrist_2_link", "
 #: A capsule from the flange to the tool point around the palm and the fingers [m]: the palm's
 #: half-diagonal (0.14 x 0.05 m box).
 GRIPPER_RADIUS_M = 0.075
+#: Joint step [rad] of the finite differences that give the capsules' speeds per joint speed.
+LEVER_STEP_RAD = 1e-5
 _TABLE_TOP_M = 0.0
 
 
@@ -60,39 +63,87 @@ class CellForecast:
     # ------------------------------------------------------------------ inputs
     def samples(self, waypoints: NDArray[np.float64]) -> NDArray[np.float64]:
         """The joint path (n, 6) [rad] sampled straight between the waypoints."""
-        out = [waypoints[:1]]
-        for q0, q1 in zip(waypoints[:-1], waypoints[1:], strict=True):
+        return self.path(waypoints)[0]
+
+    @staticmethod
+    def path(waypoints: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.int_], NDArray[np.float64]]:
+        """The joint path (K, 6) [rad] sampled straight between the waypoints, the segment whose
+        direction each sample moves along (the last sample: the last segment's) and the
+        segments' unit directions (S, 6); a segment without length keeps a zero direction."""
+        out, segs = [waypoints[:1]], [0]
+        for i, (q0, q1) in enumerate(zip(waypoints[:-1], waypoints[1:], strict=True)):
             s = np.linspace(0.0, 1.0, SAMPLES_PER_SEGMENT + 1)[1:, None]
             out.append(q0 + s * (q1 - q0))
-        return np.vstack(out)
+            segs += [i] * (SAMPLES_PER_SEGMENT - 1) + [min(i + 1, len(waypoints) - 2)]
+        steps = np.diff(waypoints, axis=0)
+        norms = np.linalg.norm(steps, axis=1)
+        dirs = np.where(norms[:, None] > 0, steps / np.maximum(norms, 1e-300)[:, None], 0.0)
+        return np.vstack(out), np.array(segs), dirs
 
-    def robot_capsules(self, qs: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], list[float]]:
-        """End points (K, J, 3) and radii (J,) of the robot's capsules at each sample: the gripper
-        first (its ``a`` the tool point), then the carried parts, then the arm links."""
+    def _setup(self) -> tuple[list[NDArray[np.float64]], list[float]]:
+        """The carried parts' offsets from the tool point now [m] and every capsule's radius [m]."""
         cell = self.world.cell
-        kin, T_wb = cell.kin, cell.T_world_base
-        carried = self.world._carried_bodies()
         q_now, _ = cell.joint_state()
-        tcp_now = (T_wb @ kin.fk(q_now))[:3, 3]
+        tcp_now = (cell.T_world_base @ cell.kin.fk(q_now))[:3, 3]
         offsets, radii = [], [GRIPPER_RADIUS_M]
-        for name in carried:
+        for name in self.world._carried_bodies():
             offsets.append(cell.part_position(name) + np.array([0.0, 0.0, 0.5 * cell.part_types[name].size[2]])
                            - tcp_now)
             radii.append(0.5 * float(np.linalg.norm(cell.part_types[name].size)))
         radii += [c.radius for c in self._links]
-        a = np.empty((len(qs), len(radii), 3))
-        b = np.empty_like(a)
+        return offsets, radii
+
+    def _pose(self, q: NDArray[np.float64], offsets: list[NDArray[np.float64]]) -> tuple[
+            NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """End points (J, 3) [m] and frame rotations (J, 3, 3) of the capsules at ``q`` [rad]."""
+        cell = self.world.cell
+        kin, T_wb = cell.kin, cell.T_world_base
+        j_n = 1 + len(offsets) + len(self._links)
+        a, b, rot = np.empty((j_n, 3)), np.empty((j_n, 3)), np.empty((j_n, 3, 3))
+        tcp = T_wb @ kin.fk(q)
+        flange = T_wb @ kin.frame_pose(q, "tool0")
+        a[0], b[0], rot[0] = tcp[:3, 3], flange[:3, 3], tcp[:3, :3]
+        for i, off in enumerate(offsets, start=1):
+            a[i] = b[i] = tcp[:3, 3] + off
+            rot[i] = tcp[:3, :3]
+        for i, c in enumerate(self._links, start=1 + len(offsets)):
+            T = T_wb @ kin.frame_pose(q, c.name)
+            a[i] = T[:3, :3] @ np.asarray(c.a) + T[:3, 3]
+            b[i] = T[:3, :3] @ np.asarray(c.b) + T[:3, 3]
+            rot[i] = T[:3, :3]
+        return a, b, rot
+
+    def robot_capsules(self, qs: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], list[float]]:
+        """End points (K, J, 3) and radii (J,) of the robot's capsules at each sample: the gripper
+        first (its ``a`` the tool point), then the carried parts, then the arm links."""
+        offsets, radii = self._setup()
+        posed = [self._pose(q, offsets) for q in qs]
+        return np.array([p[0] for p in posed]), np.array([p[1] for p in posed]), radii
+
+    def levers(self, qs: NDArray[np.float64], segments: NDArray[np.int_],
+               directions: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``surface[k, s, j]``: the largest speed [m/s] of any point of capsule ``j`` (its
+        surface included) at sample ``k`` for a unit joint speed along segment ``s``'s direction,
+        ``max(|v_a|, |v_b|) + r |w|``; ``tool[k]``: the tool point's speed there along its own
+        segment's direction (by finite differences of :data:`LEVER_STEP_RAD`)."""
+        offsets, radii = self._setup()
+        r = np.asarray(radii)
+        k_n, s_n = len(qs), len(directions)
+        surface = np.zeros((k_n, s_n, len(r)))
+        tool = np.zeros(k_n)
         for k, q in enumerate(qs):
-            tcp = T_wb @ kin.fk(q)
-            flange = T_wb @ kin.frame_pose(q, "tool0")
-            a[k, 0], b[k, 0] = tcp[:3, 3], flange[:3, 3]
-            for i, off in enumerate(offsets, start=1):
-                a[k, i] = b[k, i] = tcp[:3, 3] + off
-            for i, c in enumerate(self._links, start=1 + len(offsets)):
-                T = T_wb @ kin.frame_pose(q, c.name)
-                a[k, i] = T[:3, :3] @ np.asarray(c.a) + T[:3, 3]
-                b[k, i] = T[:3, :3] @ np.asarray(c.b) + T[:3, 3]
-        return a, b, radii
+            a0, b0, r0 = self._pose(q, offsets)
+            for s, u in enumerate(directions):
+                a1, b1, r1 = self._pose(q + LEVER_STEP_RAD * u, offsets)
+                va = np.linalg.norm(a1 - a0, axis=1) / LEVER_STEP_RAD
+                vb = np.linalg.norm(b1 - b0, axis=1) / LEVER_STEP_RAD
+                rel = np.einsum("jab,jcb->jac", r1, r0)  # R1 R0^T
+                cos = np.clip(0.5 * (np.trace(rel, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
+                w = np.arccos(cos) / LEVER_STEP_RAD
+                surface[k, s] = np.maximum(va, vb) + r * w
+                if s == segments[k]:
+                    tool[k] = va[0]
+        return surface, tool
 
     def hand_targets(self) -> dict[str, NDArray[np.float64]]:
         """Where the person's running step puts each hand [m] (grasp points)."""
@@ -138,10 +189,15 @@ class CellForecast:
     # ------------------------------------------------------------------ forecast
     def forecast(self, waypoints: NDArray[np.float64]) -> Forecast:
         world = self.world
-        a, b, radii = self.robot_capsules(self.samples(waypoints))
+        qs, segments, directions = self.path(waypoints)
+        a, b, radii = self.robot_capsules(qs)
+        surface, tool = self.levers(qs, segments, directions)
+        tool_path = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(a[:, 0], axis=0), axis=1))])
+        ratios = lookahead_ratios(surface, tool, segments, tool_path, LOOKAHEAD_S * world.cell.limits.tool_speed)
         payload = GRIPPER.palm_mass + 2 * GRIPPER.finger_mass + sum(
             float(world.cell.part_types[c].mass) for c in world._carried_bodies())
-        return forecast(world.monitor, a, b, radii, self.bodies(), payload, world.cell.limits.tool_speed)
+        return forecast(world.monitor, a, b, radii, self.bodies(), payload, world.cell.limits.tool_speed,
+                        ratios)
 
 
 __all__ = ["ARM_LINKS", "GRIPPER_RADIUS_M", "SAMPLES_PER_SEGMENT", "CellForecast"]

@@ -95,3 +95,67 @@ def test_bad_shapes_are_refused() -> None:
         forecast(mon, a, b, [0.05], [_hand()], 0.0, 1.0)
     with pytest.raises(ValueError, match="expected two"):
         forecast(mon, a[:1], b[:1], [0.05, 0.05], [_hand()], 0.0, 1.0)
+
+
+def test_the_look_ahead_ratio_divides_the_lever_now_by_the_slowest_tool_ahead() -> None:
+    from skills.safety.forecast import lookahead_ratios
+
+    # One segment, 5 samples; the tool's lever falls from 1.0 to 0.5 m/rad along it, a capsule's
+    # surface moves 0.8 m/rad everywhere: at sample 0 the monitor applies the lever of now to
+    # the planned velocity of a later sample, where the tool (at the cap) needs twice the joint
+    # speed.
+    surface = np.full((5, 1, 2), 0.8)
+    surface[:, 0, 0] = [1.0, 0.9, 0.8, 0.7, 0.5]  # capsule 0: the tool itself
+    tool = np.array([1.0, 0.9, 0.8, 0.7, 0.5])
+    path = np.array([0.0, 0.1, 0.2, 0.3, 0.4])
+    rho = lookahead_ratios(surface, tool, np.zeros(5, dtype=int), path, 0.25)
+    # sample 0 reaches samples 0-2 (0.2 m <= 0.25 m): 0.8 / 0.8; sample 2 reaches 1-4: 0.8 / 0.5
+    assert rho[0, 1] == pytest.approx(1.0) and rho[2, 1] == pytest.approx(1.6)
+    assert rho[0, 0] == pytest.approx(1.0 / 0.8) and rho[4, 0] == pytest.approx(1.0)
+    # a tool that hardly moves (a turn on the spot) gives no ratio
+    assert lookahead_ratios(surface, np.full(5, 1e-4), np.zeros(5, dtype=int), path, 0.25).max() == 0.0
+
+
+class _State:
+    def __init__(self, dq: np.ndarray, planned: np.ndarray) -> None:
+        self.dq, self.planned_dq, self.tool_speed = dq, planned, 0.0
+
+
+def test_along_a_capped_move_the_monitor_keeps_scale_1_near_every_force_limited_part() -> None:
+    """The move planned at the forecast cap, sampled every control period and measured as the
+    monitor measures it (nearest capsule points, their levers at the pose now applied to the
+    planned velocities of the next 0.3 s, the 8 % margin): its scale stays 1 near every part with
+    a force limit.  From end-point steps alone the cap was 0.477 m/s here and the chest's scale
+    fell to 0.96 (the gripper turns: its surface moves faster than its axis)."""
+    import dataclasses
+
+    from knowledge.model import load_model
+    from skills.motion.online import LOOKAHEAD_S
+    from skills.motion.planning import plan_path
+    from skills.safety.pfl import effective_robot_mass
+    from skills.simworld import SimWorld
+
+    w = SimWorld(load_model("heater"), safety="whole-body")
+    try:
+        w.human.layout = dataclasses.replace(w.human.layout, position=(1.8, -0.15, 0.0))
+        w.human.hands["left"].position = np.array([0.7, 0.3, 0.03])
+        cell = w.cell
+        q0, _ = cell.joint_state()
+        wps = np.array([q0, cell.ik_world(cell.tcp_target(np.array([0.6, 0.2, 0.12])), q0)])
+        fc = w.cell.speed_forecast.forecast(wps)
+        assert fc.cap is not None and fc.part == "chest" and fc.cap < 0.477
+        traj = plan_path(wps, cell.limits.with_tool_speed(fc.cap), cell.kin)
+        worst = math.inf
+        for t in np.arange(0.0, traj.duration_s, 0.008):
+            q, dq, _ = traj.evaluate(np.array([t]))
+            for j, jid in enumerate(cell.arm_joints):
+                cell.p.resetJointState(cell.robot_id, jid, q[0, j], dq[0, j])
+            _, planned, _ = traj.evaluate(np.linspace(t, min(t + LOOKAHEAD_S, traj.duration_s), 9))
+            prox = w.proximity(float(t), _State(dq[0], planned))
+            m_r = effective_robot_mass(prox.payload_kg)
+            for r in prox.regions:
+                if not w.monitor.limits[r.region].keep_out and r.scaling_speed > 0.0:
+                    worst = min(worst, F * w.monitor.allowed(r, m_r)[0] / r.scaling_speed)
+        assert worst >= 1.0
+    finally:
+        w.close()
