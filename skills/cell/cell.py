@@ -27,6 +27,7 @@ from skills.cell.types import (
     RobotState,
     Steps,
     T,
+    allowed_period,
 )
 from skills.motion import (
     HOME_Q,
@@ -307,6 +308,8 @@ class Cell(PickAndPlace):
         position + velocity targets, and the physics steps 4 x 2 ms.
 
         ``tool_speed_cap`` [m/s]: the forecast cap the trajectory was planned at (reported).
+        The report's ``allowed_duration_s``: the move's duration at the scales the monitors
+        allowed, period by period (:func:`skills.cell.types.allowed_period`).
 
         Raises:
             InvalidInputError: the trajectory does not start at the measured joint positions.
@@ -327,6 +330,7 @@ class Cell(PickAndPlace):
         t0 = self.sim_time_s
         peak_v = peak_a = peak_tool = peak_meas = track = track_tool = 0.0
         min_scale = 1.0
+        allowed_s = 0.0
         min_sep: float | None = None
         in_zone: bool | None = None
         scale = 1.0
@@ -351,7 +355,9 @@ class Cell(PickAndPlace):
             if first:  # the move starts at the scale the monitors allow
                 scaler.sigma, first = scale, False
             min_scale = min(min_scale, scale)
+            tau = scaler.tau
             cmd = scaler.step(scale)
+            allowed_s += allowed_period(scaler.tau - tau, scale, CONTROL_PERIOD_S)
             self._q_cmd, self._dq_cmd = cmd.q, cmd.dq
             self._send(cmd.q, cmd.dq)
             yield
@@ -383,6 +389,7 @@ class Cell(PickAndPlace):
             safety=next((mon.trajectory_summary() for mon in self.monitors  # type: ignore[attr-defined]
                          if hasattr(mon, "trajectory_summary")), None),
             tool_speed_cap=tool_speed_cap,
+            allowed_duration_s=max(allowed_s, traj.duration_s),
         )
 
     # ------------------------------------------------------------------ motions

@@ -107,6 +107,9 @@ class ExecutionReport:
         safety: the summary of a monitor with ``trajectory_summary()`` (None without one).
         tool_speed_cap: the tool speed [m/s] the move was planned at when a forecast of the
             speed safety allows capped it (None: the cell's limit).
+        allowed_duration_s: how long the move would have taken at exactly the speed scale the
+            monitors allowed in each control period [s] (:func:`allowed_period`), at least the
+            planned duration: the move's time-optimal duration under the limits that applied.
     """
 
     planner: str
@@ -125,6 +128,24 @@ class ExecutionReport:
     end_s: float = 0.0
     safety: dict[str, Any] | None = None
     tool_speed_cap: float | None = None
+    allowed_duration_s: float | None = None
+
+
+def allowed_period(advance_s: float, allowed_scale: float, period_s: float) -> float:
+    """The time [s] a control period counts in a move's duration under the limits that applied.
+
+    Its advance in trajectory time ``advance_s`` [s] divided by the speed scale the monitors
+    allowed in it, as if the robot had run at exactly that scale (without the executor's lag in
+    speeding up), but never more than the period ``period_s`` itself, which is what counts where
+    the executor ran faster than allowed (still braking from a higher scale); a period in which
+    the monitors allowed no motion counts in full (a stop that applied), one with no advance
+    under an allowed scale above 0 not at all (the executor's lag).
+    """
+    if allowed_scale <= 0.0:
+        return period_s
+    if advance_s <= 0.0:
+        return 0.0
+    return advance_s / max(allowed_scale, advance_s / period_s)
 
 
 @dataclass(frozen=True)

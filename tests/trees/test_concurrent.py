@@ -178,6 +178,44 @@ def test_best_durations_take_out_the_slowing_of_trajectories() -> None:
     assert lower_bound(jobs, trajectories, 0.0, 7.0, final=False).bound_s == 5.5
 
 
+
+def test_a_move_counts_at_the_speed_scales_safety_allowed() -> None:
+    from skills.cell.types import allowed_period
+
+    p = 0.008
+    # allowed 0.5, the executor ran at 0.5: the period as it ran
+    assert allowed_period(0.5 * p, 0.5, p) == pytest.approx(p)
+    # allowed 1, the executor still speeding up at 0.25: a quarter of the period
+    assert allowed_period(0.25 * p, 1.0, p) == pytest.approx(0.25 * p)
+    # allowed 0.2, the executor still braking at 0.6: never more than the period itself
+    assert allowed_period(0.6 * p, 0.2, p) == pytest.approx(p)
+    # a stop that applied counts in full, with or without advance; no advance at a scale above 0: 0
+    assert allowed_period(0.0, 0.0, p) == p and allowed_period(0.3 * p, 0.0, p) == p
+    assert allowed_period(0.0, 0.7, p) == 0.0
+    # A 1 s move, allowed 1.0 for its first half and 0.5 for the rest, the executor lagging
+    # at each change of scale: at the allowed scales it takes 0.5 + 0.5 / 0.5 = 1.5 s, less
+    # what the braking periods ran beyond the allowed scale (5 periods at 0.9 ... 0.5 count as
+    # periods, not as (0.4 + 0.3 + 0.2 + 0.1) p / 0.5 = 2 p more): a bound, never above 1.5 s.
+    periods = 0.0
+    tau, sigma = 0.0, 0.0
+    while tau < 1.0 - 1e-12:
+        allowed = 1.0 if tau < 0.5 - 1e-12 else 0.5
+        sigma += max(min(allowed - sigma, 0.1), -0.1)  # the executor's lag
+        adv = min(sigma * p, 1.0 - tau)
+        periods += allowed_period(adv, allowed, p)
+        tau += adv
+    assert periods == pytest.approx(1.5 - 2 * p, abs=1e-9)
+
+
+def test_the_bound_counts_robot_motions_under_the_limits_that_applied() -> None:
+    jobs = [JobRecord("robot", "robot", "robot pick ring", "a", 0.0, 10.0, "succeeded")]
+    # planned 2 s, executed 6 s, at the allowed scales 4.5 s: the step counts 10 - 1.5 s
+    trajectories = [{"t": 10.008, "duration_s": 6.0, "planned_duration_s": 2.0, "allowed_duration_s": 4.5}]
+    assert best_durations(jobs, trajectories, 20.0) == [8.5]
+    # never less than the planned duration
+    trajectories[0]["allowed_duration_s"] = 1.0
+    assert best_durations(jobs, trajectories, 20.0) == [6.0]
+
 def test_run_command_reports_the_bound_for_both_dispatches(tmp_path: Path) -> None:
     import json
 

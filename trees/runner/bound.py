@@ -12,10 +12,14 @@ check: its work is done).  A step depends on
 - every earlier step of another action whose footprint conflicts with it
   (:mod:`knowledge.independence`: an object entry or a place that both use).
 
-Each step counts at its best duration: a robot step at its time-optimal motion, i.e. its
-duration minus what its trajectories took beyond their planned (time-optimal, at the limits of
-the cell) durations, which is what the safety layer's slowing and stopping added; a human step
-at its duration in the run (the modelled person's).  The bound is the longest chain through
+Each step counts at its best duration: a robot step at its time-optimal motion under the limits
+that applied, i.e. its duration minus what its trajectories took beyond their durations at the
+speed scales the safety monitors allowed (``allowed_duration_s``,
+:func:`skills.cell.types.allowed_period`: each control period's advance in trajectory time
+divided by the scale allowed in it, a period that allowed no motion in full, never less than
+the planned, time-optimal duration), which is what the executor's lag in following the allowed
+scale added; a trajectory without that field counts at its planned duration.  A human step
+counts at its duration in the run (the modelled person's).  The bound is the longest chain through
 that graph, from the start of the run; no dispatch can finish the same steps sooner.
 """
 
@@ -27,6 +31,11 @@ from typing import Any
 
 from knowledge.independence import Footprint, step_footprint
 from trees.runner.observer import JobRecord
+
+#: How the bound is computed, in the report (``bound_basis``).
+BOUND_BASIS = ("longest chain of dependent steps; robot motions at the speed scale safety allowed in each "
+               "control period (allowed_duration_s, at least the planned time-optimal duration), "
+               "human steps as modelled")
 
 
 @dataclass(frozen=True)
@@ -49,7 +58,8 @@ def _footprint(job: JobRecord) -> Footprint | None:
 def best_durations(jobs: Sequence[JobRecord], trajectories: Sequence[Mapping[str, Any]],
                    end_s: float) -> list[float]:
     """The best duration [s] of each job: robot jobs without their trajectories' excess over
-    the planned durations."""
+    their durations under the limits that applied (``allowed_duration_s``, at least the planned
+    duration; the planned duration where a record lacks it)."""
     robot = sorted((j.end_s if j.end_s is not None else end_s, i)
                    for i, j in enumerate(jobs) if j.agent_type == "robot")
     excess = [0.0] * len(jobs)
@@ -57,6 +67,9 @@ def best_durations(jobs: Sequence[JobRecord], trajectories: Sequence[Mapping[str
         planned, executed = t.get("planned_duration_s"), t.get("duration_s")
         if not isinstance(planned, int | float) or not isinstance(executed, int | float):
             continue
+        allowed = t.get("allowed_duration_s")
+        if isinstance(allowed, int | float):
+            planned = max(float(planned), float(allowed))
         # A step's trajectories are reported when it has finished (a control period or so
         # later, perhaps after the next step started): they belong to the latest robot step
         # that ended before the report.

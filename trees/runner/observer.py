@@ -50,7 +50,7 @@ def _plain(value: Any) -> Any:
 
 TRAJECTORY_FIELDS = ("start_s", "end_s", "duration_s", "planned_duration_s", "peak_velocity_ratio",
                      "peak_acceleration_ratio", "peak_tool_speed", "min_separation", "human_in_zone",
-                     "safety")
+                     "safety", "allowed_duration_s")
 
 
 class Observer:

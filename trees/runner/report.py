@@ -8,7 +8,7 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from trees.runner.bound import lower_bound
+from trees.runner.bound import BOUND_BASIS, lower_bound
 from trees.runner.log import log_time
 from trees.runner.loop import RunResult
 
@@ -93,6 +93,7 @@ def cycle_report(result: RunResult) -> dict[str, Any]:
         "lower_bound_s": log_time(bound.bound_s),
         "cycle_to_bound": log_time(cycle / bound.bound_s) if bound.bound_s > 0 else None,
         "bound_chain": list(bound.chain),
+        "bound_basis": BOUND_BASIS,
     }
 
 
@@ -143,8 +144,9 @@ def report_text(report: Mapping[str, Any], records: Iterable[Mapping[str, Any]] 
         f"  waiting       {pct(report['waiting_s'])}",
         f"robot busy      {pct(report['robot_s'])}",
         f"human busy      {pct(report['human_s'])}",
-        f"lower bound     {report['lower_bound_s']:8.2f} s  (cycle = {report['cycle_to_bound'] or 0:.2f} x bound: "
-        f"longest chain of dependent steps at their best durations)",
+        f"lower bound     {report['lower_bound_s']:8.2f} s  (cycle = {report['cycle_to_bound'] or 0:.2f} x bound)",
+        "  the longest chain of dependent steps, robot motions at the speed scales",
+        "  safety allowed, human steps as modelled",
         f"actions {report['actions']} done, {report['failed_actions']} failed; deviations "
         f"{report['deviations']}, taught {report['taught']}",
     ]
