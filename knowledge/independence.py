@@ -189,3 +189,39 @@ def step_order(dos: Sequence[str], steps: Sequence[Footprint]) -> tuple[tuple[in
     return tuple(tuple(j for j in range(i) if not (j in free and steps[j].agents != fp.agents
                                                    and not steps[j].conflicts(fp)))
                  for i, fp in enumerate(steps))
+
+
+def path_steps(engine: Engine, state: ProcessState,
+               actions: Sequence[Action]) -> list[tuple[str, Footprint, tuple[int, ...], int]]:
+    """The atomic steps of ``actions`` run one after the other from ``state``, each as
+    ``(agent, footprint, follows, action)``: ``follows`` the indices (into the returned list)
+    of the earlier steps of its own action that it must follow (:func:`step_order`),
+    ``action`` the index of its action in ``actions``."""
+    out: list[tuple[str, Footprint, tuple[int, ...], int]] = []
+    for n, action in enumerate(actions):
+        cls = engine.model.composite[action.name]
+        roles = dict(action.roles)
+        prints = step_footprints(engine, state, action)
+        first = len(out)
+        for i, follows in enumerate(step_order([s.do for s in cls.steps], prints)):
+            out.append((roles[cls.steps[i].role], prints[i], tuple(first + j for j in follows), n))
+        state = engine.apply(state, action)
+    return out
+
+
+def chain_length(steps: Sequence[tuple[str, Footprint, tuple[int, ...], int]],
+                 durations: Sequence[float] | None = None, ready: Sequence[float] | None = None) -> float:
+    """The longest chain of dependent ``steps`` (as :func:`path_steps` gives them, in order),
+    each taking its ``durations`` entry (default 1 each), by the rule of the cycle's lower
+    bound: a step follows the previous step of its agent, the steps of its action that it
+    follows, and every earlier step of another action whose footprint conflicts with it.
+    ``ready``: the earliest start of each step (default 0), e.g. where an agent is still busy."""
+    finish: list[float] = []
+    for i, (agent, fp, follows, action) in enumerate(steps):
+        start = 0.0 if ready is None else float(ready[i])
+        for k in range(i):
+            o_agent, o_fp, _, o_action = steps[k]
+            if o_agent == agent or k in follows or (o_action != action and o_fp.conflicts(fp)):
+                start = max(start, finish[k])
+        finish.append(start + (1.0 if durations is None else float(durations[i])))
+    return max(finish, default=0.0)

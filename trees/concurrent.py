@@ -44,7 +44,14 @@ import py_trees
 from py_trees.common import ParallelPolicy, Status
 
 from knowledge.errors import Diagnostic
-from knowledge.independence import action_footprint, first_blocked_step, step_footprints
+from knowledge.independence import (
+    Footprint,
+    action_footprint,
+    chain_length,
+    first_blocked_step,
+    path_steps,
+    step_footprints,
+)
 from knowledge.learning import Profile
 from knowledge.model import Model
 from knowledge.proposals import Action, Engine, InfeasibleAction, engine_for
@@ -107,6 +114,8 @@ class LaneNext(UsesWorld, py_trees.behaviour.Behaviour):
         self.agent = agent
         self.snapshot = snapshot
         self.settling = Settling()
+        #: the verdicts of :meth:`_lengthens`, by tree version, state, choice and running steps
+        self._lengthened: dict[tuple[Any, ...], str] = {}
 
     def dump_kind(self) -> str:
         return "Action"
@@ -167,17 +176,74 @@ class LaneNext(UsesWorld, py_trees.behaviour.Behaviour):
             why = self._cannot_start(branch, running)
             if why:
                 # The best taught action is not this agent's to start now: the best
-                # lower-ranked taught one that is, and is independent of what runs, if any.
-                choice = next((a for a, alt in tree.alternatives.get(state.key, ())
-                               if not self._cannot_start(alt, running, whole=True)), None)
+                # lower-ranked taught one that is, is independent of what runs and does not
+                # lengthen the process (:meth:`_lengthens`), if any.
+                startable = [a for a, alt in tree.alternatives.get(state.key, ())
+                             if not self._cannot_start(alt, running, whole=True)]
+                longer = {a: self._lengthens(state, a, running) for a in startable}
+                choice = next((a for a in startable if not longer[a]), None)
                 if choice is None:
-                    return self._wait(why)
+                    return self._wait(why if not startable else
+                                      f"{why} ({startable[0]} would lengthen the chain: {longer[startable[0]]})")
                 self.snapshot.choice = choice
         self.snapshot.state = state
         self.snapshot.taken_s = world.sim_time_s
         self.feedback_message = state.key
         return Status.SUCCESS
 
+
+    def _lengthens(self, state: ProcessState, choice: str, running: list[Any]) -> str:
+        """Whether starting the lower-ranked ``choice`` now makes the process longer than
+        waiting ("" when not; else the two lengths): the longest chain of dependent steps
+        (:func:`knowledge.independence.chain_length`, the rule of the cycle's lower bound, every
+        step one unit long) of what the running actions still have to do followed by the taught
+        path from ``state`` (waiting: the best action first; choosing: ``choice`` first, then
+        the best actions from where it leads).  A taught path that does not reach a final
+        state counts as longer."""
+        tree, engine = self.tree, self.tree.engine
+        memo = (tree.version, state.key, choice, tuple((e.n, tuple(sorted(e.done))) for e in running))
+        if memo in self._lengthened:
+            return self._lengthened[memo]
+        left: list[tuple[str, Footprint, tuple[int, ...], int]] = []
+        for e in running:
+            first = len(left)
+            for i, fp in enumerate(e.steps):
+                if i not in e.done:
+                    left.append((sorted(fp.agents)[0] if fp.agents else e.action.agents[0], fp,
+                                 tuple(range(first, len(left))), -1 - e.n))
+
+        def length(actions: list[Action]) -> float | None:
+            end = state
+            for a in actions:
+                end = engine.apply(end, a)
+            if not (end.key in tree.finals or end.is_final(tree.model)):
+                return None
+            shifted = [(g, fp, tuple(len(left) + j for j in f), n) for g, fp, f, n in path_steps(engine, state, actions)]
+            return chain_length(left + shifted)
+
+        alt = engine.action(state, choice, argument="policy")
+        wait = length(self._taught_path(state, []))
+        take = length(self._taught_path(engine.apply(state, alt), [alt]))
+        verdict = "" if take is not None and (wait is None or take <= wait) else \
+            (f"{take:g}" if take is not None else "no final state") + \
+            (f" against {wait:g} steps" if wait is not None else " (waiting reaches none)")
+        self._lengthened[memo] = verdict
+        return verdict
+
+    def _taught_path(self, state: ProcessState, actions: list[Action]) -> list[Action]:
+        """``actions`` followed by the best taught action of each state from ``state`` on, up to
+        a final state, a state without a branch, or a state met before."""
+        tree, engine = self.tree, self.tree.engine
+        path, seen = list(actions), set()
+        while state.key not in seen and not (state.key in tree.finals or state.is_final(tree.model)):
+            seen.add(state.key)
+            aid = tree.actions.get(state.key)
+            if aid is None:
+                break
+            action = engine.action(state, aid, argument="policy")
+            path.append(action)
+            state = engine.apply(state, action)
+        return path
 
     def _cannot_start(self, branch: py_trees.composites.Sequence, running: list[Any],
                       whole: bool = False) -> str:

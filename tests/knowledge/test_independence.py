@@ -139,3 +139,31 @@ def test_a_trailing_return_home_need_not_finish_before_the_other_agent_goes_on()
     for aid in ("human:pick_and_place:base:fixture", "robot:pick_and_hold:ring"):
         order = _order(HEATER, ProcessState.initial(HEATER), aid)
         assert order == tuple(tuple(range(i)) for i in range(len(order)))
+
+
+def test_the_chain_of_a_path_overlaps_independent_actions_and_orders_dependent_ones() -> None:
+    from knowledge.independence import chain_length, path_steps
+    from knowledge.model import load_model
+    from knowledge.proposals import engine_for
+    from knowledge.state import ProcessState
+
+    model = load_model("heater")
+    engine = engine_for(model)
+    s0 = ProcessState.initial(model)
+    base = engine.action(s0, "human:pick_and_place:base:fixture")
+    heater = engine.action(s0, "robot:pick_and_hold:heater")
+    steps = path_steps(engine, s0, [base, heater])
+    n_base = sum(1 for s in steps if s[3] == 0)
+    n_heater = len(steps) - n_base
+    assert [s[0] for s in steps] == ["human"] * n_base + ["robot"] * n_heater
+    # the person seats the base while the robot takes the heater: the longer of the two
+    assert chain_length(steps) == max(n_base, n_heater)
+    # ... with durations per step, and a robot that is busy until t = 10
+    durations = [2.0] * n_base + [1.0] * n_heater
+    assert chain_length(steps, durations) == max(2.0 * n_base, n_heater)
+    assert chain_length(steps, durations, [0.0] * n_base + [10.0] * n_heater) == 10.0 + n_heater
+    # inserting the heater needs the base on the fixture: after both
+    s1 = engine.apply(engine.apply(s0, base), heater)
+    insert = engine.action(s1, "robot:insert_held:heater:base")
+    more = path_steps(engine, s0, [base, heater, insert])
+    assert chain_length(more) == max(n_base, n_heater) + (len(more) - len(steps))

@@ -281,22 +281,26 @@ def test_an_unasked_change_is_noticed_while_the_other_action_runs(tmp_path: Path
     assert deviation["noticed"] < jobs["robot insert heater onto base"].end_s  # type: ignore[operator]
 
 
-#: Taught first (so lower-ranked where they part): after the base, the robot takes the heater.
+#: Taught first (so lower-ranked where they part): after the base, the robot takes the heater,
+#: inserts it, and hands the ring over (a longer path: the handover binds both agents).
 _ROBOT_FIRST = ("human:pick_and_place:base:fixture", "robot:pick_and_hold:heater", "robot:insert_held:heater:base",
                 "robot:pick_and_hold:ring", "robot+human:handover_and_insert:ring:heater+base",
                 "human:pick_and_insert:tray:heater+base+ring")
+#: Also lower-ranked: the robot takes the heater, the person the ring, each inserts its own.
+_SIDE_BY_SIDE = ("human:pick_and_place:base:fixture", "robot:pick_and_hold:heater", "human:pick_and_hold:ring",
+                 "robot:insert_held:heater:base", "human:insert_held:ring:heater+base",
+                 "human:pick_and_insert:tray:heater+base+ring")
 #: Taught last (the best path): after the base, the person takes the ring.
 _PERSON_FIRST = ("human:pick_and_place:base:fixture", "human:pick_and_hold:ring", "robot:pick_and_insert:heater:base",
                  "human:insert_held:ring:heater+base", "human:pick_and_insert:tray:heater+base+ring")
 
 
-def test_an_idle_agent_takes_a_lower_ranked_taught_action_that_is_independent(tmp_path: Path) -> None:
-    """While the person seats the base, the best taught action after it is the person's
-    (take the ring): the idle robot takes the best lower-ranked one it can start, independent
-    of the person's steps still to do (take the heater), instead of waiting."""
+def _lower_ranked_run(tmp_path: Path, lower: tuple[str, ...]) -> tuple[Any, Any, Any]:
+    """A policy taught ``lower`` first and the person-first path last; its run on the symbolic
+    world, and the run of the same tree without lower-ranked branches (the robot waits)."""
     store = PolicyStore.open(tmp_path, "heater", "anna")
     engine = engine_for(MODEL)
-    for ids in (_ROBOT_FIRST, _PERSON_FIRST):
+    for ids in (lower, _PERSON_FIRST):
         for before, aid, after in engine.transitions(ids):
             store.teach(before.key, aid, after.key, final=after.is_final(MODEL))
     profile = store.load()
@@ -307,21 +311,39 @@ def test_an_idle_agent_takes_a_lower_ranked_taught_action_that_is_independent(tm
     assert [a for a, _ in tree.alternatives[s1]] == ["robot:pick_and_hold:heater"]
     result = run(tree, SymbolicWorld(MODEL), RunLog())
     assert result.status == "final"
-    started = {r["action"]: r["t"] for r in result.log.of("action-started")}
-    jobs = _jobs(result)
-    assert started["robot:pick_and_hold:heater"] < jobs["human place base at fixture"].end_s  # type: ignore[operator]
-    assert "human:pick_and_hold:ring" not in started  # the run went on along the robot-first path
-    assert _no_conflicting_overlap(result) > 0
-    # Without the lower-ranked branches the robot waits for the person. (That path is the
-    # shorter one here: taking a lower-ranked action follows a longer taught path.)
     waiting = compile_policy(MODEL, profile, concurrent=True)
     assert isinstance(waiting, ConcurrentPolicyTree)
     waiting.set_alternatives({})
     assert waiting.alternatives == {}
     waited = run(waiting, SymbolicWorld(MODEL), RunLog())
     assert waited.status == "final"
+    return tree, result, waited
+
+
+def test_an_idle_agent_takes_a_lower_ranked_taught_action_that_is_independent(tmp_path: Path) -> None:
+    """While the person seats the base, the best taught action after it is the person's
+    (take the ring): the idle robot takes the best lower-ranked one it can start, independent
+    of the person's steps still to do (take the heater), instead of waiting, as that path is
+    no longer (each inserts its own part)."""
+    tree, result, waited = _lower_ranked_run(tmp_path, _SIDE_BY_SIDE)
+    started = {r["action"]: r["t"] for r in result.log.of("action-started")}
+    jobs = _jobs(result)
+    assert started["robot:pick_and_hold:heater"] < jobs["human place base at fixture"].end_s  # type: ignore[operator]
+    assert "robot:pick_and_insert:heater:base" not in started  # the run went on along the side-by-side path
+    assert _no_conflicting_overlap(result) > 0
+    assert result.cycle_s <= waited.cycle_s
     first_robot = min(j.start_s for j in waited.jobs if j.agent == "robot")
     assert first_robot >= _jobs(waited)["human place base at fixture"].end_s  # type: ignore[operator]
-    assert waited.cycle_s < result.cycle_s
     # The tree with the lower-ranked branch still loads in BehaviorTree.CPP.
     assert check_btcpp_xml(write_dumps(tree, tmp_path, "alt")["xml"]).nodes == sum(1 for _ in tree.iterate())
+
+
+def test_an_idle_agent_waits_where_the_lower_ranked_action_lengthens_the_chain(tmp_path: Path) -> None:
+    """The robot-first path (the robot inserts the heater, then hands the ring over) is longer
+    than the person-first one: with the base still to seat, its chain of dependent steps is 11
+    steps against 7, so the idle robot waits for the person and the run follows the best path,
+    as fast as the tree without lower-ranked branches (taking it ran 15 s, not 10)."""
+    _, result, waited = _lower_ranked_run(tmp_path, _ROBOT_FIRST)
+    started = [r["action"] for r in result.log.of("action-started")]
+    assert started == list(_PERSON_FIRST)
+    assert result.cycle_s == waited.cycle_s == 10.0
