@@ -7,7 +7,9 @@ run in the simulated cell (headless, the simulated person present, safety on, no
 deviation) over ``--seeds`` seeds, once with one action at a time (``sequential``, the tree of
 before) and once with one lane per agent (``concurrent``), it prints per run: the cycle, the
 lower bound (``trees.runner.bound``: the longest chain of dependent steps, robot motions at
-their planned time-optimal durations, human steps as modelled), their ratio, the share of the
+their time-optimal durations under the speed scales safety allowed, human steps as modelled),
+their ratio, the bound of before (robot motions at their planned durations, whatever safety
+allowed: ``planned``) and the cycle's ratio to it, the share of the
 cycle with both agents at work, the smallest separation and whether the run ended final; then
 the means per input and mode, and concurrent / sequential in the same run.
 
@@ -39,6 +41,7 @@ from knowledge.recipe import load_recipe  # noqa: E402
 from trees.cli.demo import VARIANTS  # noqa: E402
 from trees.compiler import compile_policy, compile_recipe  # noqa: E402
 from trees.runner import RunLog, cycle_report, run  # noqa: E402
+from trees.runner.bound import lower_bound  # noqa: E402
 
 
 def demo_profile(directory: Path) -> Profile:
@@ -81,6 +84,10 @@ def one_run(kind: str, concurrent: bool, seed: int, symbolic: bool, profile: Pro
         if callable(close):
             close()
     report = cycle_report(result)
+    # The bound of before: robot motions at their planned durations, whatever safety allowed.
+    planned = [{k: v for k, v in t.items() if k != "allowed_duration_s"} for t in result.log.of("trajectory")]
+    report["planned_bound_s"] = lower_bound(result.jobs, planned, result.start_s, result.end_s,
+                                            result.status == "final").bound_s
     report["pfl_time_s"] = getattr(getattr(world, "monitor", None), "pfl_time_s", None)
     if not symbolic and safety == "whole-body":
         report["slowed"] = sum(1 for s in samples if s < 1.0 - 1e-9)
@@ -110,7 +117,7 @@ def main(argv: list[str] | None = None) -> int:
         profile = demo_profile(Path(tmp))
     rows: dict[tuple[str, str], list[dict[str, Any]]] = {}
     print(f"{'input':7} {'dispatch':10} {'seed':>4} {'cycle s':>8} {'bound s':>8} {'ratio':>6} "
-          f"{'both %':>7} {'min sep m':>9} {'end':>6} {'wall s':>6}")
+          f"{'planned':>8} {'ratio':>6} {'both %':>7} {'min sep m':>9} {'end':>6} {'wall s':>6}")
     for kind in kinds:
         for mode in modes:
             for seed in range(args.seeds):
@@ -122,12 +129,14 @@ def main(argv: list[str] | None = None) -> int:
                 both = 100 * r["both_s"] / r["cycle_s"] if r["cycle_s"] else 0.0
                 sep = r["min_separation"]
                 print(f"{kind:7} {mode:10} {seed:4d} {r['cycle_s']:8.2f} {r['lower_bound_s']:8.2f} "
-                      f"{r['cycle_to_bound'] or 0:6.2f} {both:7.1f} "
+                      f"{r['cycle_to_bound'] or 0:6.2f} {r['planned_bound_s']:8.2f} "
+                      f"{r['cycle_s'] / r['planned_bound_s'] if r['planned_bound_s'] else 0:6.2f} {both:7.1f} "
                       f"{sep if sep is not None else float('nan'):9.3f} {r['status']:>6} {wall:6.1f}"
                       + (f"  slowed {r['slowed']}/{r['samples']} capped {r['capped']} violations {r['violations']}"
                          if "slowed" in r else ""), flush=True)
     print()
-    print(f"{'input':7} {'dispatch':10} {'cycle s':>8} {'bound s':>8} {'ratio':>6} {'both %':>7} {'final':>6}")
+    print(f"{'input':7} {'dispatch':10} {'cycle s':>8} {'bound s':>8} {'ratio':>6} {'planned':>8} {'ratio':>6} "
+          f"{'both %':>7} {'final':>6}")
     for kind in kinds:
         means = {}
         for mode in modes:
@@ -135,6 +144,8 @@ def main(argv: list[str] | None = None) -> int:
             cycle = statistics.mean(r["cycle_s"] for r in rs)
             bound = statistics.mean(r["lower_bound_s"] for r in rs)
             ratio = statistics.mean(r["cycle_to_bound"] or 0 for r in rs)
+            planned = statistics.mean(r["planned_bound_s"] for r in rs)
+            planned_ratio = statistics.mean(r["cycle_s"] / r["planned_bound_s"] for r in rs if r["planned_bound_s"])
             both = statistics.mean(100 * r["both_s"] / r["cycle_s"] for r in rs if r["cycle_s"])
             final = sum(r["status"] == "final" for r in rs)
             means[mode] = cycle
@@ -143,7 +154,8 @@ def main(argv: list[str] | None = None) -> int:
                 extra = (f"  slowed {statistics.mean(r['slowed'] for r in rs):.0f} of "
                          f"{statistics.mean(r['samples'] for r in rs):.0f}, "
                          f"violations {sum(r['violations'] for r in rs)}")
-            print(f"{kind:7} {mode:10} {cycle:8.2f} {bound:8.2f} {ratio:6.2f} {both:7.1f} {final:3d}/{len(rs)}{extra}")
+            print(f"{kind:7} {mode:10} {cycle:8.2f} {bound:8.2f} {ratio:6.2f} {planned:8.2f} {planned_ratio:6.2f} "
+                  f"{both:7.1f} {final:3d}/{len(rs)}{extra}")
         for tag in ("", ":off", ":on"):
             if f"concurrent{tag}" in means and f"sequential{tag}" in means:
                 print(f"{kind:7} concurrent / sequential cycle{tag}: "
