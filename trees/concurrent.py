@@ -37,32 +37,21 @@ way once the running action has finished.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import py_trees
 from py_trees.common import ParallelPolicy, Status
 
-from knowledge.errors import Diagnostic
-from knowledge.independence import (
-    Footprint,
-    action_footprint,
-    chain_length,
-    first_blocked_step,
-    path_steps,
-    step_footprints,
-)
+from knowledge.independence import first_blocked_step
 from knowledge.learning import Profile
 from knowledge.model import Model
-from knowledge.proposals import Action, Engine, InfeasibleAction, engine_for
-from knowledge.recipe import Recipe
+from knowledge.proposals import Action, Engine, engine_for
 from knowledge.state import ProcessState
 from skills.behaviours import UsesWorld
 from skills.execution import failure_message
 from trees.compiler import (
     ACTION_LIMIT_S,
     SETTLE_S,
-    CompileError,
     FinalReached,
     PolicyTree,
     Settling,
@@ -72,35 +61,10 @@ from trees.compiler import (
     Teach,
     fill_branches,
 )
-from trees.schedule import FAILED, AwaitTurn, Schedule, ScheduledAction, scheduled_skill_tree
-
-
-@dataclass
-class LaneSnapshot(Snapshot):
-    """A lane's snapshot; ``choice``: the lower-ranked taught action the lane chose in that
-    state (None: the state's best one)."""
-
-    choice: str | None = None
-
-
-class ChosenIs(StateIs):
-    """Condition: the lane's snapshot is this state and the lane chose this lower-ranked
-    taught action in it."""
-
-    def __init__(self, key: str, action_id: str, snapshot: LaneSnapshot):
-        super().__init__(key, snapshot)
-        self.name = f"state {key}, {action_id} chosen?"
-        self.action_id = action_id
-        self.lane_snapshot = snapshot
-
-    def dump_attributes(self) -> dict[str, str]:
-        return {**super().dump_attributes(), "action": self.action_id}
-
-    def update(self) -> Status:
-        if self.lane_snapshot.choice != self.action_id:
-            self.feedback_message = "no"
-            return Status.FAILURE
-        return super().update()
+from trees.lower_ranked import ChosenIs, LaneSnapshot, lengthens, lower_ranked
+from trees.recipe_lanes import compile_recipe_lanes
+from trees.recognise import explain
+from trees.schedule import FAILED, Schedule, ScheduledAction, scheduled_skill_tree
 
 
 class LaneNext(UsesWorld, py_trees.behaviour.Behaviour):
@@ -114,8 +78,15 @@ class LaneNext(UsesWorld, py_trees.behaviour.Behaviour):
         self.agent = agent
         self.snapshot = snapshot
         self.settling = Settling()
-        #: the verdicts of :meth:`_lengthens`, by tree version, state, choice and running steps
+        #: the verdicts of :func:`trees.lower_ranked.lengthens`, by tree version, state,
+        #: choice and running steps
         self._lengthened: dict[tuple[Any, ...], str] = {}
+
+    def _lengthens(self, state: ProcessState, choice: str, running: list[Any]) -> str:
+        memo = (self.tree.version, state.key, choice, tuple((e.n, tuple(sorted(e.done))) for e in running))
+        if memo not in self._lengthened:
+            self._lengthened[memo] = lengthens(self.tree, state, choice, running)
+        return self._lengthened[memo]
 
     def dump_kind(self) -> str:
         return "Action"
@@ -177,7 +148,7 @@ class LaneNext(UsesWorld, py_trees.behaviour.Behaviour):
             if why:
                 # The best taught action is not this agent's to start now: the best
                 # lower-ranked taught one that is, is independent of what runs and does not
-                # lengthen the process (:meth:`_lengthens`), if any.
+                # lengthen the process (:func:`trees.lower_ranked.lengthens`), if any.
                 startable = [a for a, alt in tree.alternatives.get(state.key, ())
                              if not self._cannot_start(alt, running, whole=True)]
                 longer = {a: self._lengthens(state, a, running) for a in startable}
@@ -191,59 +162,6 @@ class LaneNext(UsesWorld, py_trees.behaviour.Behaviour):
         self.feedback_message = state.key
         return Status.SUCCESS
 
-
-    def _lengthens(self, state: ProcessState, choice: str, running: list[Any]) -> str:
-        """Whether starting the lower-ranked ``choice`` now makes the process longer than
-        waiting ("" when not; else the two lengths): the longest chain of dependent steps
-        (:func:`knowledge.independence.chain_length`, the rule of the cycle's lower bound, every
-        step one unit long) of what the running actions still have to do followed by the taught
-        path from ``state`` (waiting: the best action first; choosing: ``choice`` first, then
-        the best actions from where it leads).  A taught path that does not reach a final
-        state counts as longer."""
-        tree, engine = self.tree, self.tree.engine
-        memo = (tree.version, state.key, choice, tuple((e.n, tuple(sorted(e.done))) for e in running))
-        if memo in self._lengthened:
-            return self._lengthened[memo]
-        left: list[tuple[str, Footprint, tuple[int, ...], int]] = []
-        for e in running:
-            first = len(left)
-            for i, fp in enumerate(e.steps):
-                if i not in e.done:
-                    left.append((sorted(fp.agents)[0] if fp.agents else e.action.agents[0], fp,
-                                 tuple(range(first, len(left))), -1 - e.n))
-
-        def length(actions: list[Action]) -> float | None:
-            end = state
-            for a in actions:
-                end = engine.apply(end, a)
-            if not (end.key in tree.finals or end.is_final(tree.model)):
-                return None
-            shifted = [(g, fp, tuple(len(left) + j for j in f), n) for g, fp, f, n in path_steps(engine, state, actions)]
-            return chain_length(left + shifted)
-
-        alt = engine.action(state, choice, argument="policy")
-        wait = length(self._taught_path(state, []))
-        take = length(self._taught_path(engine.apply(state, alt), [alt]))
-        verdict = "" if take is not None and (wait is None or take <= wait) else \
-            (f"{take:g}" if take is not None else "no final state") + \
-            (f" against {wait:g} steps" if wait is not None else " (waiting reaches none)")
-        self._lengthened[memo] = verdict
-        return verdict
-
-    def _taught_path(self, state: ProcessState, actions: list[Action]) -> list[Action]:
-        """``actions`` followed by the best taught action of each state from ``state`` on, up to
-        a final state, a state without a branch, or a state met before."""
-        tree, engine = self.tree, self.tree.engine
-        path, seen = list(actions), set()
-        while state.key not in seen and not (state.key in tree.finals or state.is_final(tree.model)):
-            seen.add(state.key)
-            aid = tree.actions.get(state.key)
-            if aid is None:
-                break
-            action = engine.action(state, aid, argument="policy")
-            path.append(action)
-            state = engine.apply(state, action)
-        return path
 
     def _cannot_start(self, branch: py_trees.composites.Sequence, running: list[Any],
                       whole: bool = False) -> str:
@@ -493,36 +411,6 @@ class ConcurrentPolicyTree(PolicyTree):
         return None
 
 
-def explain(engine: Engine, base: ProcessState, objects: tuple[tuple[str, str], ...],
-            ) -> tuple[Action, ...] | None:
-    """The first set (in id order) of feasible actions in ``base``, at most one per agent and
-    pairwise independent, that together lead from ``base`` to ``objects``; None if there is none."""
-    target = tuple(sorted(objects))
-    actions = list(engine.propose(base).actions)
-    prints = {a.id: action_footprint(engine, base, a) for a in actions}
-    agents = sorted({x for a in actions for x in a.agents})
-
-    def search(start: int, chosen: list[Action], state: ProcessState) -> tuple[Action, ...] | None:
-        if state.objects == target:
-            return tuple(chosen)
-        if len(chosen) == len(agents):
-            return None
-        for i in range(start, len(actions)):
-            a = actions[i]
-            if any(prints[a.id].conflicts(prints[c.id]) for c in chosen):
-                continue
-            try:
-                nxt = engine.apply(state, a)
-            except InfeasibleAction:  # not feasible after the others: not an explanation
-                continue
-            found = search(i + 1, [*chosen, a], nxt)
-            if found is not None:
-                return found
-        return None
-
-    return search(0, [], base) or None
-
-
 def compile_policy_lanes(model: Model, profile: Profile, *,
                          action_limit_s: float = ACTION_LIMIT_S) -> ConcurrentPolicyTree:
     """The per-agent tree of ``profile`` (see the module docstring); the same branches as
@@ -532,42 +420,5 @@ def compile_policy_lanes(model: Model, profile: Profile, *,
     return tree
 
 
-def lower_ranked(profile: Profile) -> dict[str, tuple[str, ...]]:
-    """Each non-final state's taught actions below its best one, best first (value, then id)."""
-    out = {}
-    for key, row in sorted(profile.q.items()):
-        if key in profile.final or len(row) < 2:
-            continue
-        best = profile.greedy(key)
-        out[key] = tuple(a for a in sorted(row, key=lambda a: (-row[a], a)) if a != best)
-    return out
-
-
-def compile_recipe_lanes(recipe: Recipe) -> py_trees.composites.Parallel:
-    """A recipe with one lane per agent: a Parallel (success when every lane succeeds, failure
-    when one fails) of Sequences, each holding the actions its agent leads, in recipe order;
-    every action is an entry of one schedule, so a step waits for the earlier actions it
-    depends on (see :mod:`trees.schedule`)."""
-    model = recipe.model
-    engine = engine_for(model)
-    schedule = Schedule()
-    state = ProcessState.initial(model)
-    lanes: dict[str, list[py_trees.behaviour.Behaviour]] = {a: [] for a in sorted(model.agents)}
-    for action in recipe.actions:
-        try:
-            footprint = action_footprint(engine, state, action)
-        except Exception as error:  # the recipe loader has checked feasibility already
-            raise CompileError([Diagnostic("recipe", 0, 0, "infeasible-action", f"{action.id}: {error}")]) from None
-        entry = schedule.add(action, footprint, steps=step_footprints(engine, state, action))
-        lanes[action.agents[0]].extend([AwaitTurn(schedule, entry),
-                                        scheduled_skill_tree(model, state, action, schedule, entry)])
-        state = engine.apply(state, action)
-    children = [py_trees.composites.Sequence(f"{agent} lane", memory=True, children=nodes)
-                for agent, nodes in lanes.items() if nodes]
-    root = py_trees.composites.Parallel(f"recipe {recipe.name}",
-                                        policy=ParallelPolicy.SuccessOnAll(synchronise=True),
-                                        children=children)
-    root.schedule = schedule  # type: ignore[attr-defined]
-    return root
-
-
+__all__ = ["ChosenIs", "ConcurrentPolicyTree", "LaneNext", "LaneSnapshot", "LaneTeach", "compile_policy_lanes",
+           "compile_recipe_lanes", "explain", "lower_ranked"]
