@@ -16,14 +16,15 @@ monitor's scale stays 1 while
 
 (:meth:`WholeBodyMonitor.allowed`).  :func:`sustainable_speed` is the largest such ``N``: at
 least ``f v_pfl,R`` (the PFL term does not depend on ``N``), more where SSM alone allows it.  The
-monitor takes ``N`` of the nearest robot point with that point's lever at the pose it measures
-now and the planned joint velocities of the next 0.3 s, and the nearest point lies on a
-capsule's surface, off its axis; so ``rho_kj``, how fast capsule ``j`` moves per unit of tool
-speed at path sample ``k``, is its fastest surface point (``max(|v_a|, |v_b|) + r |w|``) at
-sample ``k`` along the direction of every sample the look-ahead reaches, over the tool's speed
-there (:func:`lookahead_ratios`), and the tool-speed cap of the move is
+monitor takes ``N`` of the robot point nearest the part with that point's lever at the pose it
+measures now and the planned joint velocities of the next 0.3 s, and that point lies on a
+capsule's surface, off its axis (a capsule that turns moves it faster than its axis); so
+``rho_kji``, how fast capsule ``j``'s point nearest part ``i`` moves per unit of tool speed at
+path sample ``k``, is that point's speed at sample ``k`` along the direction of every sample
+the look-ahead reaches, over the tool's speed there (:func:`point_ratios`), and the tool-speed
+cap of the move is
 
-    cap = min over k, j, i of  sustainable_i(d_kji) / ((1 + TRACKING_MARGIN) rho_kj)
+    cap = min over j, i of  sustainable_i(min_k d_kji) / ((1 + TRACKING_MARGIN) max_k rho_kji)
 
 over the PFL parts (those with a force limit) within :data:`FORECAST_RANGE_M` of the path.
 
@@ -39,6 +40,7 @@ The forecast is a plan, not a guarantee: the monitor still checks every control 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
@@ -154,43 +156,70 @@ def _speed_ratios(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.
     return rho
 
 
-def lookahead_ratios(surface: NDArray[np.float64], tool: NDArray[np.float64], segments: NDArray[np.int_],
-                     tool_path: NDArray[np.float64], reach_m: float) -> NDArray[np.float64]:
-    """``rho[k, j]``: the speed of capsule ``j``'s fastest point per unit of tool speed, as the
-    monitor computes it at path sample ``k``.
+@dataclass(frozen=True)
+class Levers:
+    """How fast the robot's capsules move along the path per unit joint speed, for the speeds
+    the monitor takes at their nearest points.
+
+    ``v_a[k, s, j]`` (K, S, J, 3): the velocity [m/s] of capsule ``j``'s end point ``a`` at path
+    sample ``k`` for a unit joint speed [rad/s] along segment ``s``'s direction, and
+    ``omega[k, s, j]`` the capsule's angular velocity [rad/s] (so a point ``p`` of it moves at
+    ``v_a + omega x (p - a)``); ``tool`` (K,): the tool point's speed along the sample's own
+    segment; ``segments`` (K,): that segment; ``tool_path`` (K,): the tool point's path length
+    [m] from the first sample; ``reach_m``: the tool path the monitor's look-ahead can cover
+    (its 0.3 s times the tool limit).
+    """
+
+    v_a: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    tool: NDArray[np.float64]
+    segments: NDArray[np.int_]
+    tool_path: NDArray[np.float64]
+    reach_m: float
+
+
+def lookahead_tool_speeds(tool: NDArray[np.float64], segments: NDArray[np.int_], tool_path: NDArray[np.float64],
+                          reach_m: float, n_segments: int) -> NDArray[np.float64]:
+    """``slow[k, s]``: the least tool speed per unit joint speed over the samples ``m`` along
+    segment ``s`` that the monitor's look-ahead reaches from sample ``k`` (inf: none).
 
     The monitor takes a robot point's lever at the pose it measures now and applies it to the
     planned joint velocities of the next 0.3 s (:mod:`skills.simworld.proximity`): at sample
-    ``k`` with a planned velocity ``s_m u_m`` of a later sample ``m`` (``u_m`` the direction of
-    ``m``'s segment), the point moves at ``surface[k, u_m] s_m``, and the tool's planned speed
-    ``tool[m] s_m`` is at most the cap.  So ``rho[k, j]`` is the largest
-    ``surface[k, segments[m], j] / tool[m]`` over the samples ``m`` from ``k - 1`` (the measured
-    pose lags the commanded one) to the last within ``reach_m`` [m] of tool path ahead of ``k``.
-    A sample where the tool's lever is below :data:`MIN_TOOL_LEVER_M` gives no ratio (a turn on
-    the spot: the joint speed limits bound it there, not the tool speed).
-
-    Args:
-        surface: (K, S, J) the largest speed [m/s] of any point of each capsule (its surface
-            included) at each sample, per unit joint speed [rad/s] along each segment's direction.
-        tool: (K,) the tool point's speed per unit joint speed along the sample's own segment.
-        segments: (K,) the segment whose direction each sample moves along.
-        tool_path: (K,) the tool point's path length [m] from the first sample.
-        reach_m: the tool path [m] the look-ahead can cover (its duration times the tool limit).
+    ``k`` with the planned velocity ``sigma_m u_m`` of a later sample ``m`` (``u_m`` the
+    direction of ``m``'s segment) a point moves at ``|lever_k u_m| sigma_m``, while the tool's
+    planned speed ``tool[m] sigma_m`` is at most the cap; so the point's speed per unit of tool
+    speed is at most ``|lever_k u_m| / slow[k, s_m]``.  Reached: the samples from ``k - 1``
+    (the measured pose lags the commanded one) to the last within ``reach_m`` [m] of tool
+    path ahead of ``k``.  A sample whose tool lever is below :data:`MIN_TOOL_LEVER_M` does not
+    count (a turn on the spot: the joint speed limits bound it there, not the tool speed).
     """
-    k_n = surface.shape[0]
-    rho = np.zeros((k_n, surface.shape[2]))
+    k_n = len(tool)
+    slow = np.full((k_n, n_segments), np.inf)
     for k in range(k_n):
         m = max(k - 1, 0)
         while m < k_n and (m <= k or tool_path[m] - tool_path[k] <= reach_m):
             if tool[m] > MIN_TOOL_LEVER_M:
-                rho[k] = np.maximum(rho[k], surface[k, segments[m]] / tool[m])
+                slow[k, segments[m]] = min(slow[k, segments[m]], tool[m])
             m += 1
-    return rho
+    return slow
+
+
+def point_ratios(levers: Levers, robot_a: NDArray[np.float64], points: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``rho[k, j, i]``: the speed per unit of tool speed, as the monitor computes it at path
+    sample ``k``, of ``points[k, j, i]`` (K, J, H, 3), the point of capsule ``j`` nearest body
+    part ``i`` (:func:`lookahead_tool_speeds`); ``robot_a`` (K, J, 3): the capsules' end points
+    ``a``."""
+    slow = lookahead_tool_speeds(levers.tool, levers.segments, levers.tool_path, levers.reach_m,
+                                 levers.v_a.shape[1])
+    arm = points[:, None] - robot_a[:, None, :, None, :]  # (K, 1, J, H, 3)
+    v = levers.v_a[:, :, :, None, :] + np.cross(levers.omega[:, :, :, None, :], arm)  # (K, S, J, H, 3)
+    speed = np.linalg.norm(v, axis=-1)
+    return np.asarray((speed / slow[:, :, None, None]).max(axis=1))
 
 
 def forecast(monitor: WholeBodyMonitor, robot_a: NDArray[np.float64], robot_b: NDArray[np.float64],
              radii: Sequence[float], bodies: Iterable[BodyCapsule], payload_kg: float,
-             tool_limit: float, ratios: NDArray[np.float64] | None = None) -> Forecast:
+             tool_limit: float, levers: Levers | None = None, clamp_range_m: float = math.inf) -> Forecast:
     """The tool-speed cap of a move (module doc).
 
     Args:
@@ -201,10 +230,13 @@ def forecast(monitor: WholeBodyMonitor, robot_a: NDArray[np.float64], robot_b: N
         bodies: the body capsules the move may meet.
         payload_kg: the robot's payload [kg] (gripper and carried parts).
         tool_limit: the cell's tool-speed limit [m/s] (the cap is never above it).
-        ratios: (K, J) each capsule's speed per unit of tool speed as the monitor computes it
-            (:func:`lookahead_ratios`); None: from the end points' steps along the path (a
-            capsule that only turns about its own axis, or a look-ahead into a part of the path
-            where the tool moves more slowly, is then missed).
+        levers: the capsules' velocities per unit joint speed along the path, so that each
+            capsule's point nearest each body part moves per unit of tool speed as the monitor
+            computes it (:func:`point_ratios`); None: each capsule at the ratio of its end
+            points' steps to the tool's along the path (a capsule that turns, or a look-ahead
+            into a part of the path where the tool moves more slowly, is then missed).
+        clamp_range_m: the monitor judges clamping only for parts nearer than this [m] to the
+            robot: a part farther from every robot point along the path counts as not clamped.
     """
     ra, rb = np.asarray(robot_a, dtype=float), np.asarray(robot_b, dtype=float)
     if ra.ndim != 3 or ra.shape[0] < 2 or ra.shape[2] != 3 or rb.shape != ra.shape:
@@ -219,11 +251,14 @@ def forecast(monitor: WholeBodyMonitor, robot_a: NDArray[np.float64], robot_b: N
     ha = np.array([b.a for b in body], dtype=float)
     hb = np.array([b.b for b in body], dtype=float)
     hr = np.array([b.radius for b in body], dtype=float)
-    d = capsule_distances(ra.reshape(-1, 3), rb.reshape(-1, 3), np.tile(r, k_n), ha, hb, hr)[0]
+    d, pts = capsule_distances(ra.reshape(-1, 3), rb.reshape(-1, 3), np.tile(r, k_n), ha, hb, hr)[:2]
     d = d.reshape(k_n, j_n, len(body))
-    rho = _speed_ratios(ra, rb) if ratios is None else np.asarray(ratios, dtype=float)
-    if rho.shape != (k_n, j_n):
-        raise ValueError(f"ratios: expected ({k_n}, {j_n}), got {rho.shape}")
+    if levers is None:
+        rho = np.repeat(_speed_ratios(ra, rb).max(axis=0)[:, None], len(body), axis=1)
+    else:
+        if levers.v_a.shape[0] != k_n or levers.v_a.shape[2] != j_n:
+            raise ValueError(f"levers: expected ({k_n}, S, {j_n}, 3), got {levers.v_a.shape}")
+        rho = point_ratios(levers, ra, pts.reshape(k_n, j_n, len(body), 3)).max(axis=0)  # (J, H)
     m_r = effective_robot_mass(payload_kg)
     near = sorted((float(d[:, :, i].min()), body[i].part, i) for i in range(len(body)))
     top = tool_limit * (1.0 + TRACKING_MARGIN) * max(1.0, float(rho.max()))
@@ -232,19 +267,21 @@ def forecast(monitor: WholeBodyMonitor, robot_a: NDArray[np.float64], robot_b: N
         b = body[i]
         if dist >= FORECAST_RANGE_M or monitor.limits[b.region].keep_out:
             continue
-        # Each robot capsule at its least distance with its largest speed ratio (decoupled:
-        # conservative); the nearest capsule need not be the fastest, and the monitor gives
+        clamped = b.clamped and dist < clamp_range_m
+        # Each robot capsule at its least distance with the largest speed ratio of its point
+        # nearest the part (decoupled: conservative); the nearest capsule need not be the
+        # fastest, and the monitor gives
         # every robot geometry within LOOKAHEAD_M of the nearest the nearest one's speed.
         for j in range(j_n):
-            dj, rj = float(d[:, j, i].min()), float(rho[:, j].max())
+            dj, rj = float(d[:, j, i].min()), float(rho[j, i])
             if dj >= FORECAST_RANGE_M or rj <= 0.0:
                 continue
             if dj <= dist + LOOKAHEAD_M:
                 dj = dist
-            n = sustainable_speed(monitor, b.region, dj, m_r, b.clamped, top)
+            n = sustainable_speed(monitor, b.region, dj, m_r, clamped, top)
             c = n / ((1.0 + TRACKING_MARGIN) * rj)
             if c < cap:
-                cap, setter = c, (b, dj)
+                cap, setter = c, (b, dj, clamped)
     if setter is not None:
         # A keep-out part that SSM would slow the capped move for: leave it uncapped (planned
         # slower, the move would be allowed less speed near that part, never more).
@@ -253,7 +290,7 @@ def forecast(monitor: WholeBodyMonitor, robot_a: NDArray[np.float64], robot_b: N
             if dist >= FORECAST_RANGE_M or not monitor.limits[b.region].keep_out:
                 continue
             for j in range(j_n):
-                dj, rj = float(d[:, j, i].min()), float(rho[:, j].max())
+                dj, rj = float(d[:, j, i].min()), float(rho[j, i])
                 n = (1.0 + TRACKING_MARGIN) * rj * cap
                 if dj < FORECAST_RANGE_M and rj > 0.0 and SPEED_PLANNING_FRACTION * monitor.ssm.speed(dj, n) < n:
                     return Forecast(None, b.part, b.region, dj,
@@ -261,12 +298,12 @@ def forecast(monitor: WholeBodyMonitor, robot_a: NDArray[np.float64], robot_b: N
                                     f"{cap:.3f} m/s there, and slower planning is allowed less")
     if setter is None:
         return Forecast(None, None, None, None, "the tool limit holds along the path")
-    b, dist = setter
+    b, dist, clamped = setter
     if cap < MIN_CAP_M_S:
         return Forecast(None, b.part, b.region, dist, f"a cap of {cap:.3f} m/s is below {MIN_CAP_M_S} m/s")
     return Forecast(cap, b.part, b.region, dist,
-                    f"{b.part} ({b.region}{', clamped' if b.clamped else ''}) {dist:.3f} m from the path")
+                    f"{b.part} ({b.region}{', clamped' if clamped else ''}) {dist:.3f} m from the path")
 
 
 __all__ = ["FORECAST_RANGE_M", "LOOKAHEAD_M", "MIN_CAP_M_S", "MIN_TOOL_LEVER_M", "TRACKING_MARGIN", "BodyCapsule",
-           "Forecast", "forecast", "lookahead_ratios", "sustainable_speed"]
+           "Forecast", "Levers", "forecast", "lookahead_tool_speeds", "point_ratios", "sustainable_speed"]

@@ -5,8 +5,9 @@ For a move through joint waypoints: the joint path sampled at :data:`SAMPLES_PER
 points per segment (straight in joint space: ruckig's phase-synchronised moves and a toppra path
 through two waypoints are; a longer toppra spline stays within the capsules' margin of it);
 at each sample the robot's enclosing capsules (:mod:`skills.simworld.robot_capsules`) of the arm
-links posed by the kinematics, one capsule around the gripper and one around each carried part
-(where it sits relative to the tool now); the person's body as it stands, and as it will stand
+links posed by the kinematics, the gripper's palm and fingers (the monitor's own capsules, where
+they sit relative to the tool now) and one around each carried part; and their velocities per
+unit joint speed (:class:`skills.safety.forecast.Levers`); the person's body as it stands, and as it will stand
 with each hand where the person's current step puts it (and half-way there), every predicted
 hand and arm counted as clamped (it is going to a surface or a part); the payload as the
 monitor counts it.
@@ -24,20 +25,30 @@ from skills.human import Insert, Pick, Place, Receive
 from skills.human.body import _pose, body_parts
 from skills.human.commands import HANDS
 from skills.motion.online import LOOKAHEAD_S
-from skills.safety.forecast import BodyCapsule, Forecast, forecast, lookahead_ratios
-from skills.simworld.proximity import CLAMP_GAP_M
+from skills.safety.forecast import BodyCapsule, Forecast, Levers, forecast
+from skills.simworld.proximity import CLAMP_CHECK_RANGE_M, CLAMP_GAP_M
 
 #: Samples of the joint path per waypoint segment.
 SAMPLES_PER_SEGMENT = 8
 #: The arm links whose enclosing capsules are posed along the path (the base and shoulder barely
 #: move towards the person).
 ARM_LINKS = ("upper_arm_link", "forearm_link", "wrist_1_link", "wrist_2_link", "wrist_3_link")
-#: A capsule from the flange to the tool point around the palm and the fingers [m]: the palm's
-#: half-diagonal (0.14 x 0.05 m box).
-GRIPPER_RADIUS_M = 0.075
+#: The gripper's links, whose enclosing capsules move with the tool frame during a move.
+GRIPPER_LINKS = ("gripper_palm", "finger_left", "finger_right")
 #: Joint step [rad] of the finite differences that give the capsules' speeds per joint speed.
 LEVER_STEP_RAD = 1e-5
 _TABLE_TOP_M = 0.0
+
+
+def _frame(link_state: Any) -> NDArray[np.float64]:
+    """The 4x4 world pose of a pybullet link state's URDF link frame."""
+    T = np.eye(4)
+    x, y, z, w = link_state[5]
+    T[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                 [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                 [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+    T[:3, 3] = link_state[4]
+    return T
 
 
 class _Hand:
@@ -54,6 +65,7 @@ class CellForecast:
         self.forecasts: list[Forecast] = []
         capsules = {c.name: c for c in world.proximity.link_capsules}
         self._links = [capsules[n] for n in ARM_LINKS if n in capsules]
+        self._hand = [capsules[n] for n in GRIPPER_LINKS if n in capsules]
 
     def __call__(self, waypoints: NDArray[np.float64]) -> float | None:
         fc = self.forecast(np.asarray(waypoints, dtype=float))
@@ -80,33 +92,42 @@ class CellForecast:
         dirs = np.where(norms[:, None] > 0, steps / np.maximum(norms, 1e-300)[:, None], 0.0)
         return np.vstack(out), np.array(segs), dirs
 
-    def _setup(self) -> tuple[list[NDArray[np.float64]], list[float]]:
-        """The carried parts' offsets from the tool point now [m] and every capsule's radius [m]."""
+    def _setup(self) -> tuple[list[tuple[NDArray[np.float64], NDArray[np.float64]]], list[float]]:
+        """The capsules fixed to the tool frame, as ``(a, b)`` end points [m] in it: the
+        gripper's (its palm and fingers, as the monitor's proximity fits and poses them, where
+        they are now) and a point at the middle of each carried part; and every capsule's radius
+        [m]: the tool point (0), those, then the arm links."""
         cell = self.world.cell
-        q_now, _ = cell.joint_state()
-        tcp_now = (cell.T_world_base @ cell.kin.fk(q_now))[:3, 3]
-        offsets, radii = [], [GRIPPER_RADIUS_M]
+        p = cell.p
+        T_wt = _frame(p.getLinkState(cell.robot_id, cell.tcp_link, computeForwardKinematics=True))
+        T_tw = np.linalg.inv(T_wt)
+        fixed: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
+        radii = [0.0]
+        for c in self._hand:
+            T = T_tw @ _frame(p.getLinkState(cell.robot_id, c.link, computeForwardKinematics=True))
+            fixed.append((T[:3, :3] @ np.asarray(c.a) + T[:3, 3], T[:3, :3] @ np.asarray(c.b) + T[:3, 3]))
+            radii.append(c.radius)
         for name in self.world._carried_bodies():
-            offsets.append(cell.part_position(name) + np.array([0.0, 0.0, 0.5 * cell.part_types[name].size[2]])
-                           - tcp_now)
+            mid = cell.part_position(name) + np.array([0.0, 0.0, 0.5 * cell.part_types[name].size[2]])
+            at = T_tw[:3, :3] @ mid + T_tw[:3, 3]
+            fixed.append((at, at))
             radii.append(0.5 * float(np.linalg.norm(cell.part_types[name].size)))
         radii += [c.radius for c in self._links]
-        return offsets, radii
+        return fixed, radii
 
-    def _pose(self, q: NDArray[np.float64], offsets: list[NDArray[np.float64]]) -> tuple[
+    def _pose(self, q: NDArray[np.float64], fixed: list[tuple[NDArray[np.float64], NDArray[np.float64]]]) -> tuple[
             NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """End points (J, 3) [m] and frame rotations (J, 3, 3) of the capsules at ``q`` [rad]."""
         cell = self.world.cell
         kin, T_wb = cell.kin, cell.T_world_base
-        j_n = 1 + len(offsets) + len(self._links)
+        j_n = 1 + len(fixed) + len(self._links)
         a, b, rot = np.empty((j_n, 3)), np.empty((j_n, 3)), np.empty((j_n, 3, 3))
         tcp = T_wb @ kin.fk(q)
-        flange = T_wb @ kin.frame_pose(q, "tool0")
-        a[0], b[0], rot[0] = tcp[:3, 3], flange[:3, 3], tcp[:3, :3]
-        for i, off in enumerate(offsets, start=1):
-            a[i] = b[i] = tcp[:3, 3] + off
-            rot[i] = tcp[:3, :3]
-        for i, c in enumerate(self._links, start=1 + len(offsets)):
+        R, t = tcp[:3, :3], tcp[:3, 3]
+        a[0], b[0], rot[0] = t, t, R
+        for i, (fa, fb) in enumerate(fixed, start=1):
+            a[i], b[i], rot[i] = R @ fa + t, R @ fb + t, R
+        for i, c in enumerate(self._links, start=1 + len(fixed)):
             T = T_wb @ kin.frame_pose(q, c.name)
             a[i] = T[:3, :3] @ np.asarray(c.a) + T[:3, 3]
             b[i] = T[:3, :3] @ np.asarray(c.b) + T[:3, 3]
@@ -114,36 +135,33 @@ class CellForecast:
         return a, b, rot
 
     def robot_capsules(self, qs: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], list[float]]:
-        """End points (K, J, 3) and radii (J,) of the robot's capsules at each sample: the gripper
-        first (its ``a`` the tool point), then the carried parts, then the arm links."""
-        offsets, radii = self._setup()
-        posed = [self._pose(q, offsets) for q in qs]
+        """End points (K, J, 3) and radii (J,) of the robot's capsules at each sample: the tool
+        point first (a capsule of radius 0), then the gripper's and the carried parts', then
+        the arm links."""
+        fixed, radii = self._setup()
+        posed = [self._pose(q, fixed) for q in qs]
         return np.array([p[0] for p in posed]), np.array([p[1] for p in posed]), radii
 
-    def levers(self, qs: NDArray[np.float64], segments: NDArray[np.int_],
-               directions: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``surface[k, s, j]``: the largest speed [m/s] of any point of capsule ``j`` (its
-        surface included) at sample ``k`` for a unit joint speed along segment ``s``'s direction,
-        ``max(|v_a|, |v_b|) + r |w|``; ``tool[k]``: the tool point's speed there along its own
-        segment's direction (by finite differences of :data:`LEVER_STEP_RAD`)."""
-        offsets, radii = self._setup()
-        r = np.asarray(radii)
-        k_n, s_n = len(qs), len(directions)
-        surface = np.zeros((k_n, s_n, len(r)))
-        tool = np.zeros(k_n)
+    def levers(self, qs: NDArray[np.float64], segments: NDArray[np.int_], directions: NDArray[np.float64],
+               tool_path: NDArray[np.float64]) -> Levers:
+        """The capsules' velocities per unit joint speed at each sample along each segment's
+        direction (by finite differences of :data:`LEVER_STEP_RAD`), for
+        :func:`skills.safety.forecast.point_ratios`."""
+        fixed, radii = self._setup()
+        k_n, s_n, j_n = len(qs), len(directions), len(radii)
+        v_a = np.zeros((k_n, s_n, j_n, 3))
+        omega = np.zeros_like(v_a)
         for k, q in enumerate(qs):
-            a0, b0, r0 = self._pose(q, offsets)
+            a0, _, r0 = self._pose(q, fixed)
             for s, u in enumerate(directions):
-                a1, b1, r1 = self._pose(q + LEVER_STEP_RAD * u, offsets)
-                va = np.linalg.norm(a1 - a0, axis=1) / LEVER_STEP_RAD
-                vb = np.linalg.norm(b1 - b0, axis=1) / LEVER_STEP_RAD
-                rel = np.einsum("jab,jcb->jac", r1, r0)  # R1 R0^T
-                cos = np.clip(0.5 * (np.trace(rel, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
-                w = np.arccos(cos) / LEVER_STEP_RAD
-                surface[k, s] = np.maximum(va, vb) + r * w
-                if s == segments[k]:
-                    tool[k] = va[0]
-        return surface, tool
+                a1, _, r1 = self._pose(q + LEVER_STEP_RAD * u, fixed)
+                v_a[k, s] = (a1 - a0) / LEVER_STEP_RAD
+                rel = np.einsum("jab,jcb->jac", r1, r0)  # R1 R0^T = I + [w eps]x
+                omega[k, s] = 0.5 * np.stack([rel[:, 2, 1] - rel[:, 1, 2], rel[:, 0, 2] - rel[:, 2, 0],
+                                              rel[:, 1, 0] - rel[:, 0, 1]], axis=1) / LEVER_STEP_RAD
+        tool = np.linalg.norm(v_a[np.arange(k_n), segments, 0], axis=1)
+        reach = LOOKAHEAD_S * self.world.cell.limits.tool_speed
+        return Levers(v_a, omega, tool, segments, tool_path, reach)
 
     def hand_targets(self) -> dict[str, NDArray[np.float64]]:
         """Where the person's running step puts each hand [m] (grasp points)."""
@@ -191,13 +209,12 @@ class CellForecast:
         world = self.world
         qs, segments, directions = self.path(waypoints)
         a, b, radii = self.robot_capsules(qs)
-        surface, tool = self.levers(qs, segments, directions)
         tool_path = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(a[:, 0], axis=0), axis=1))])
-        ratios = lookahead_ratios(surface, tool, segments, tool_path, LOOKAHEAD_S * world.cell.limits.tool_speed)
+        levers = self.levers(qs, segments, directions, tool_path)
         payload = GRIPPER.palm_mass + 2 * GRIPPER.finger_mass + sum(
             float(world.cell.part_types[c].mass) for c in world._carried_bodies())
         return forecast(world.monitor, a, b, radii, self.bodies(), payload, world.cell.limits.tool_speed,
-                        ratios)
+                        levers, CLAMP_CHECK_RANGE_M)
 
 
-__all__ = ["ARM_LINKS", "GRIPPER_RADIUS_M", "SAMPLES_PER_SEGMENT", "CellForecast"]
+__all__ = ["ARM_LINKS", "GRIPPER_LINKS", "SAMPLES_PER_SEGMENT", "CellForecast"]

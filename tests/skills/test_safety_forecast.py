@@ -97,23 +97,34 @@ def test_bad_shapes_are_refused() -> None:
         forecast(mon, a[:1], b[:1], [0.05, 0.05], [_hand()], 0.0, 1.0)
 
 
-def test_the_look_ahead_ratio_divides_the_lever_now_by_the_slowest_tool_ahead() -> None:
-    from skills.safety.forecast import lookahead_ratios
+def test_a_point_counts_its_lever_now_against_the_slowest_tool_the_look_ahead_reaches() -> None:
+    from skills.safety.forecast import Levers, lookahead_tool_speeds, point_ratios
 
-    # One segment, 5 samples; the tool's lever falls from 1.0 to 0.5 m/rad along it, a capsule's
-    # surface moves 0.8 m/rad everywhere: at sample 0 the monitor applies the lever of now to
-    # the planned velocity of a later sample, where the tool (at the cap) needs twice the joint
-    # speed.
-    surface = np.full((5, 1, 2), 0.8)
-    surface[:, 0, 0] = [1.0, 0.9, 0.8, 0.7, 0.5]  # capsule 0: the tool itself
-    tool = np.array([1.0, 0.9, 0.8, 0.7, 0.5])
-    path = np.array([0.0, 0.1, 0.2, 0.3, 0.4])
-    rho = lookahead_ratios(surface, tool, np.zeros(5, dtype=int), path, 0.25)
-    # sample 0 reaches samples 0-2 (0.2 m <= 0.25 m): 0.8 / 0.8; sample 2 reaches 1-4: 0.8 / 0.5
-    assert rho[0, 1] == pytest.approx(1.0) and rho[2, 1] == pytest.approx(1.6)
-    assert rho[0, 0] == pytest.approx(1.0 / 0.8) and rho[4, 0] == pytest.approx(1.0)
-    # a tool that hardly moves (a turn on the spot) gives no ratio
-    assert lookahead_ratios(surface, np.full(5, 1e-4), np.zeros(5, dtype=int), path, 0.25).max() == 0.0
+    # One segment, 3 samples 0.1 m apart at the tool; the tool's lever falls from 1.0 to 0.5 m/rad.
+    tool = np.array([1.0, 0.8, 0.5])
+    path = np.array([0.0, 0.1, 0.2])
+    seg = np.zeros(3, dtype=int)
+    slow = lookahead_tool_speeds(tool, seg, path, 0.15, 1)
+    # sample 0 reaches samples 0-1 (0.1 m <= 0.15 m), sample 1 reaches 0-2, sample 2 reaches 1-2
+    assert slow[:, 0].tolist() == [0.8, 0.5, 0.5]
+    # a tool that hardly moves (a turn on the spot) is not counted
+    assert np.isinf(lookahead_tool_speeds(np.full(3, 1e-4), seg, path, 0.15, 1)).all()
+    # capsule 1 turns at 2 rad/s per rad/s about z through its end point a, without moving it:
+    # its point 0.1 m off a moves at 0.2 m/s, 0.3 m off at 0.6 m/s (per rad/s)
+    v_a = np.zeros((3, 1, 2, 3))
+    v_a[:, 0, 0] = [[1.0, 0, 0], [0.8, 0, 0], [0.5, 0, 0]]
+    omega = np.zeros((3, 1, 2, 3))
+    omega[:, 0, 1] = [0.0, 0.0, 2.0]
+    levers = Levers(v_a, omega, tool, seg, path, 0.15)
+    robot_a = np.zeros((3, 2, 3))
+    points = np.zeros((3, 2, 2, 3))
+    points[:, 1, 0] = [0.1, 0.0, 0.0]
+    points[:, 1, 1] = [0.0, 0.3, 0.0]
+    rho = point_ratios(levers, robot_a, points)
+    assert rho[:, 1, 0] == pytest.approx([0.2 / 0.8, 0.2 / 0.5, 0.2 / 0.5])
+    assert rho[:, 1, 1] == pytest.approx([0.6 / 0.8, 0.6 / 0.5, 0.6 / 0.5])
+    # the tool itself: its speed now over the slowest ahead (at least 1)
+    assert rho[:, 0, 0] == pytest.approx([1.0 / 0.8, 0.8 / 0.5, 1.0])
 
 
 class _State:
@@ -126,7 +137,7 @@ def test_along_a_capped_move_the_monitor_keeps_scale_1_near_every_force_limited_
     monitor measures it (nearest capsule points, their levers at the pose now applied to the
     planned velocities of the next 0.3 s, the 8 % margin): its scale stays 1 near every part with
     a force limit.  From end-point steps alone the cap was 0.477 m/s here and the chest's scale
-    fell to 0.96 (the gripper turns: its surface moves faster than its axis)."""
+    fell to 0.96 (the gripper turns: its point nearest the chest moves faster than its axis)."""
     import dataclasses
 
     from knowledge.model import load_model
