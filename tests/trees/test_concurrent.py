@@ -178,6 +178,44 @@ def test_best_durations_take_out_the_slowing_of_trajectories() -> None:
     assert lower_bound(jobs, trajectories, 0.0, 7.0, final=False).bound_s == 5.5
 
 
+
+def test_a_move_counts_at_the_speed_scales_safety_allowed() -> None:
+    from skills.cell.types import allowed_period
+
+    p = 0.008
+    # allowed 0.5, the executor ran at 0.5: the period as it ran
+    assert allowed_period(0.5 * p, 0.5, p) == pytest.approx(p)
+    # allowed 1, the executor still speeding up at 0.25: a quarter of the period
+    assert allowed_period(0.25 * p, 1.0, p) == pytest.approx(0.25 * p)
+    # allowed 0.2, the executor still braking at 0.6: never more than the period itself
+    assert allowed_period(0.6 * p, 0.2, p) == pytest.approx(p)
+    # a stop that applied counts in full, with or without advance; no advance at a scale above 0: 0
+    assert allowed_period(0.0, 0.0, p) == p and allowed_period(0.3 * p, 0.0, p) == p
+    assert allowed_period(0.0, 0.7, p) == 0.0
+    # A 1 s move, allowed 1.0 for its first half and 0.5 for the rest, the executor lagging
+    # at each change of scale: at the allowed scales it takes 0.5 + 0.5 / 0.5 = 1.5 s, less
+    # what the braking periods ran beyond the allowed scale (5 periods at 0.9 ... 0.5 count as
+    # periods, not as (0.4 + 0.3 + 0.2 + 0.1) p / 0.5 = 2 p more): a bound, never above 1.5 s.
+    periods = 0.0
+    tau, sigma = 0.0, 0.0
+    while tau < 1.0 - 1e-12:
+        allowed = 1.0 if tau < 0.5 - 1e-12 else 0.5
+        sigma += max(min(allowed - sigma, 0.1), -0.1)  # the executor's lag
+        adv = min(sigma * p, 1.0 - tau)
+        periods += allowed_period(adv, allowed, p)
+        tau += adv
+    assert periods == pytest.approx(1.5 - 2 * p, abs=1e-9)
+
+
+def test_the_bound_counts_robot_motions_under_the_limits_that_applied() -> None:
+    jobs = [JobRecord("robot", "robot", "robot pick ring", "a", 0.0, 10.0, "succeeded")]
+    # planned 2 s, executed 6 s, at the allowed scales 4.5 s: the step counts 10 - 1.5 s
+    trajectories = [{"t": 10.008, "duration_s": 6.0, "planned_duration_s": 2.0, "allowed_duration_s": 4.5}]
+    assert best_durations(jobs, trajectories, 20.0) == [8.5]
+    # never less than the planned duration
+    trajectories[0]["allowed_duration_s"] = 1.0
+    assert best_durations(jobs, trajectories, 20.0) == [6.0]
+
 def test_run_command_reports_the_bound_for_both_dispatches(tmp_path: Path) -> None:
     import json
 
@@ -243,22 +281,26 @@ def test_an_unasked_change_is_noticed_while_the_other_action_runs(tmp_path: Path
     assert deviation["noticed"] < jobs["robot insert heater onto base"].end_s  # type: ignore[operator]
 
 
-#: Taught first (so lower-ranked where they part): after the base, the robot takes the heater.
+#: Taught first (so lower-ranked where they part): after the base, the robot takes the heater,
+#: inserts it, and hands the ring over (a longer path: the handover binds both agents).
 _ROBOT_FIRST = ("human:pick_and_place:base:fixture", "robot:pick_and_hold:heater", "robot:insert_held:heater:base",
                 "robot:pick_and_hold:ring", "robot+human:handover_and_insert:ring:heater+base",
                 "human:pick_and_insert:tray:heater+base+ring")
+#: Also lower-ranked: the robot takes the heater, the person the ring, each inserts its own.
+_SIDE_BY_SIDE = ("human:pick_and_place:base:fixture", "robot:pick_and_hold:heater", "human:pick_and_hold:ring",
+                 "robot:insert_held:heater:base", "human:insert_held:ring:heater+base",
+                 "human:pick_and_insert:tray:heater+base+ring")
 #: Taught last (the best path): after the base, the person takes the ring.
 _PERSON_FIRST = ("human:pick_and_place:base:fixture", "human:pick_and_hold:ring", "robot:pick_and_insert:heater:base",
                  "human:insert_held:ring:heater+base", "human:pick_and_insert:tray:heater+base+ring")
 
 
-def test_an_idle_agent_takes_a_lower_ranked_taught_action_that_is_independent(tmp_path: Path) -> None:
-    """While the person seats the base, the best taught action after it is the person's
-    (take the ring): the idle robot takes the best lower-ranked one it can start, independent
-    of the person's steps still to do (take the heater), instead of waiting."""
+def _lower_ranked_run(tmp_path: Path, lower: tuple[str, ...]) -> tuple[Any, Any, Any]:
+    """A policy taught ``lower`` first and the person-first path last; its run on the symbolic
+    world, and the run of the same tree without lower-ranked branches (the robot waits)."""
     store = PolicyStore.open(tmp_path, "heater", "anna")
     engine = engine_for(MODEL)
-    for ids in (_ROBOT_FIRST, _PERSON_FIRST):
+    for ids in (lower, _PERSON_FIRST):
         for before, aid, after in engine.transitions(ids):
             store.teach(before.key, aid, after.key, final=after.is_final(MODEL))
     profile = store.load()
@@ -269,21 +311,39 @@ def test_an_idle_agent_takes_a_lower_ranked_taught_action_that_is_independent(tm
     assert [a for a, _ in tree.alternatives[s1]] == ["robot:pick_and_hold:heater"]
     result = run(tree, SymbolicWorld(MODEL), RunLog())
     assert result.status == "final"
-    started = {r["action"]: r["t"] for r in result.log.of("action-started")}
-    jobs = _jobs(result)
-    assert started["robot:pick_and_hold:heater"] < jobs["human place base at fixture"].end_s  # type: ignore[operator]
-    assert "human:pick_and_hold:ring" not in started  # the run went on along the robot-first path
-    assert _no_conflicting_overlap(result) > 0
-    # Without the lower-ranked branches the robot waits for the person. (That path is the
-    # shorter one here: taking a lower-ranked action follows a longer taught path.)
     waiting = compile_policy(MODEL, profile, concurrent=True)
     assert isinstance(waiting, ConcurrentPolicyTree)
     waiting.set_alternatives({})
     assert waiting.alternatives == {}
     waited = run(waiting, SymbolicWorld(MODEL), RunLog())
     assert waited.status == "final"
+    return tree, result, waited
+
+
+def test_an_idle_agent_takes_a_lower_ranked_taught_action_that_is_independent(tmp_path: Path) -> None:
+    """While the person seats the base, the best taught action after it is the person's
+    (take the ring): the idle robot takes the best lower-ranked one it can start, independent
+    of the person's steps still to do (take the heater), instead of waiting, as that path is
+    no longer (each inserts its own part)."""
+    tree, result, waited = _lower_ranked_run(tmp_path, _SIDE_BY_SIDE)
+    started = {r["action"]: r["t"] for r in result.log.of("action-started")}
+    jobs = _jobs(result)
+    assert started["robot:pick_and_hold:heater"] < jobs["human place base at fixture"].end_s  # type: ignore[operator]
+    assert "robot:pick_and_insert:heater:base" not in started  # the run went on along the side-by-side path
+    assert _no_conflicting_overlap(result) > 0
+    assert result.cycle_s <= waited.cycle_s
     first_robot = min(j.start_s for j in waited.jobs if j.agent == "robot")
     assert first_robot >= _jobs(waited)["human place base at fixture"].end_s  # type: ignore[operator]
-    assert waited.cycle_s < result.cycle_s
     # The tree with the lower-ranked branch still loads in BehaviorTree.CPP.
     assert check_btcpp_xml(write_dumps(tree, tmp_path, "alt")["xml"]).nodes == sum(1 for _ in tree.iterate())
+
+
+def test_an_idle_agent_waits_where_the_lower_ranked_action_lengthens_the_chain(tmp_path: Path) -> None:
+    """The robot-first path (the robot inserts the heater, then hands the ring over) is longer
+    than the person-first one: with the base still to seat, its chain of dependent steps is 11
+    steps against 7, so the idle robot waits for the person and the run follows the best path,
+    as fast as the tree without lower-ranked branches (taking it ran 15 s, not 10)."""
+    _, result, waited = _lower_ranked_run(tmp_path, _ROBOT_FIRST)
+    started = [r["action"] for r in result.log.of("action-started")]
+    assert started == list(_PERSON_FIRST)
+    assert result.cycle_s == waited.cycle_s == 10.0

@@ -50,7 +50,7 @@ def _plain(value: Any) -> Any:
 
 TRAJECTORY_FIELDS = ("start_s", "end_s", "duration_s", "planned_duration_s", "peak_velocity_ratio",
                      "peak_acceleration_ratio", "peak_tool_speed", "min_separation", "human_in_zone",
-                     "safety")
+                     "safety", "allowed_duration_s")
 
 
 class Observer:
@@ -101,6 +101,9 @@ class Observer:
         reports = getattr(self.world, "reports", None) or []
         for report in reports[self._reports:]:
             fields = {name: _plain(getattr(report, name, None)) for name in TRAJECTORY_FIELDS}
+            cap = getattr(report, "tool_speed_cap", None)
+            if cap is not None:  # planned at a forecast of the speed safety allows
+                fields["tool_speed_cap"] = _plain(cap)
             self.log.emit("trajectory", now, action=self._current_robot_action(), **fields)
         self._reports = len(reports)
         notes = getattr(self.world, "deviation_log", None) or []
