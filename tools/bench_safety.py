@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Whole-body safety in the simulated cell, measured over seeded episodes of the heater recipe.
 
-Each episode runs the heater recipe (``recipes/heater.yaml``) in the cell with the whole-body
-monitor, from its own seed; every other episode the person also reaches, at a random moment,
+Each episode runs the heater recipe (``recipes/heater.yaml``) in the cell with its whole-body
+monitor (the cell's safety), from its own seed; every other episode the person also reaches, at a random moment,
 into the robot's path (a point between the robot's tool and the fixture) for a random dwell, and
 every third one a deviation of the cell is injected (``human-idle``).  Printed: control-period
 samples, violations (must be 0), faults, contacts and the worst contact force ratio, the robot's
@@ -10,7 +10,7 @@ time in each mode, and the cycle time with the person present against the same e
 person away (no one for the monitor to see), with their ratio.
 
     .venv/bin/python tools/bench_safety.py                 # 200 episodes (hours on 2 cores)
-    .venv/bin/python tools/bench_safety.py --episodes 4    # a quick look
+    .venv/bin/python tools/bench_safety.py --episodes 4    # a quick look (progress and CPU per episode)
     .venv/bin/python tools/bench_safety.py --distances     # cost of the whole-body distances
 
 ``--distances`` runs the heater recipe once (seed 0) and, at every control period, times the
@@ -60,7 +60,7 @@ def episode(seed: int, present: bool, reach: bool, deviate: bool) -> dict:
     reach_at = float(rng.uniform(5.0, 25.0)) if reach else None
     dwell = float(rng.uniform(0.5, 2.0))
     deviations = ["human-idle"] if deviate else []
-    with SimWorld(recipe.model, seed=seed, deviations=deviations, safety="whole-body") as world:
+    with SimWorld(recipe.model, seed=seed, deviations=deviations) as world:
         if not present:  # the same cell and layout with no one for the monitor to see
             world.cell.monitors.remove(world.monitor)
         if reach_at is not None:
@@ -199,7 +199,7 @@ def distances() -> int:
     recipe = load_recipe(ROOT / "recipes" / "heater.yaml")
     engine = engine_for(recipe.model)
     clock = time.thread_time  # this thread's CPU time: other processes' load does not count
-    with SimWorld(recipe.model, seed=0, safety="whole-body") as world:
+    with SimWorld(recipe.model, seed=0) as world:
         prox = world.proximity
         assert prox is not None and world.monitor is not None
         bodies = HumanCollisionBodies(world.cell.client, world.human)
@@ -255,10 +255,13 @@ def main(argv: list[str] | None = None) -> int:
     worst_force, worst_ratio = 0.0, 0.0
     mode_time = dict.fromkeys(MODES, 0.0)
     present, away, failed = [], [], 0
+    cpu: list[float] = []
     for seed in range(args.episodes):
         reach, deviate = seed % 2 == 1, seed % 3 == 2
+        c0 = time.process_time()
         a = episode(seed, True, reach, deviate)
         b = episode(seed, False, reach, deviate)
+        cpu.append(time.process_time() - c0)
         failed += int(not a["ok"]) + int(not b["ok"])
         present.append(a["cycle_s"])
         away.append(b["cycle_s"])
@@ -269,8 +272,9 @@ def main(argv: list[str] | None = None) -> int:
             worst_ratio = max(worst_ratio, s["max_speed_ratio"])
             for m in MODES:
                 mode_time[m] += s["time_s"][m]
-        print(f"episode {seed}: cycle {a['cycle_s']:.1f} s present, {b['cycle_s']:.1f} s away, "
-              f"violations {sum(s['violations'] for s in a['safety'])}", flush=True)
+        print(f"episode {seed + 1}/{args.episodes} (seed {seed}): cycle {a['cycle_s']:.1f} s present, "
+              f"{b['cycle_s']:.1f} s away, violations {sum(s['violations'] for s in a['safety'])}, "
+              f"CPU {cpu[-1]:.1f} s (both runs); elapsed {time.perf_counter() - t0:.0f} s", flush=True)
     moving = sum(mode_time.values()) or 1.0
     print()
     print(f"episodes: {args.episodes} (person present and away each); not finished: {failed}")
@@ -282,7 +286,8 @@ def main(argv: list[str] | None = None) -> int:
         f"{m} {mode_time[m]:.1f} s ({100 * mode_time[m] / moving:.1f} %)" for m in MODES))
     mp, ma = float(np.median(present)), float(np.median(away))
     print(f"cycle (median): {mp:.1f} s with the person present, {ma:.1f} s away: ratio {mp / ma:.2f}")
-    print(f"wall time: {time.perf_counter() - t0:.0f} s")
+    print(f"CPU per episode (present + away): median {float(np.median(cpu)):.1f} s, "
+          f"total {sum(cpu):.0f} s; wall time: {time.perf_counter() - t0:.0f} s")
     return 0 if totals["violations"] == 0 and failed == 0 else 1
 
 

@@ -75,6 +75,15 @@ class Retreat:
 
 
 @dataclass(frozen=True)
+class Present:
+    """Carry the part held in ``hand`` until its bottom centre is at ``position`` [m] and keep
+    it there, for the other agent to work on (a mount onto it); the next command moves on."""
+
+    position: tuple[float, float, float]
+    hand: str = "right"
+
+
+@dataclass(frozen=True)
 class Drop:
     """Open ``hand`` where it is: the held part falls."""
 
@@ -91,7 +100,7 @@ class ReachInto:
     hand: str = "right"
 
 
-Command = Pick | Place | Insert | Receive | Hold | Wait | Retreat | Drop | ReachInto
+Command = Pick | Place | Insert | Receive | Hold | Wait | Retreat | Present | Drop | ReachInto
 
 
 @dataclass(frozen=True)
@@ -108,7 +117,7 @@ class CommandResult:
 @dataclass(frozen=True)
 class HumanEvent:
     """Ground truth of what the human did: ``kind`` is one of ``picked``, ``placed``,
-    ``inserted``, ``received``, ``dropped``, ``reached_into``; ``target`` the location, the
+    ``inserted``, ``received``, ``presented``, ``dropped``, ``reached_into``; ``target`` the location, the
     part inserted onto, or empty."""
 
     t: float

@@ -3,7 +3,8 @@ its hands go through (:mod:`skills.human.phases`), run by :class:`skills.human.h
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -15,6 +16,7 @@ from skills.human.commands import (
     Insert,
     Pick,
     Place,
+    Present,
     ReachInto,
     Receive,
     Retreat,
@@ -34,23 +36,8 @@ APPROACH_HEIGHT = 0.05
 
 
 def script_for(h: SimulatedHuman, cmd: Command) -> _Script:
-    if isinstance(cmd, Pick):
-        return _pick(h, cmd)
-    if isinstance(cmd, Place):
-        return _place(h, cmd)
-    if isinstance(cmd, Insert):
-        return _insert(h, cmd)
-    if isinstance(cmd, Receive):
-        return _receive(h, cmd)
-    if isinstance(cmd, Hold):
-        return _hold(h, cmd)
-    if isinstance(cmd, Wait):
-        return _wait(h, cmd)
-    if isinstance(cmd, Retreat):
-        return _retreat(h, cmd)
-    if isinstance(cmd, Drop):
-        return _drop(h, cmd)
-    return _reach_into(h, cmd)
+    """The phases of ``cmd`` (one script per command type, :data:`SCRIPTS`)."""
+    return SCRIPTS[type(cmd)](h, cmd)
 
 
 def _pick(h: SimulatedHuman, cmd: Pick) -> _Script:
@@ -172,6 +159,15 @@ def _retreat(h: SimulatedHuman, cmd: Retreat) -> _Script:
     yield h._move(cmd.hand, h.layout.rest(cmd.hand), h._neutral, lift=0.03)
 
 
+def _present(h: SimulatedHuman, cmd: Present) -> _Script:
+    hand = cmd.hand
+    part = h._holding(hand)
+    _, q_part = h.world.pose(part)
+    goal = h._hand_goal_for_part(hand, vec3(cmd.position, "Present.position"), q_part)
+    yield h._move(hand, goal[0], goal[1], lift=0.04)
+    h.events.append(HumanEvent(h.time, "presented", part, hand))
+
+
 def _drop(h: SimulatedHuman, cmd: Drop) -> _Script:
     if h._drop_part(cmd.hand) is None:
         raise _Failed(f"{cmd.hand} hand holds nothing to drop")
@@ -186,4 +182,11 @@ def _reach_into(h: SimulatedHuman, cmd: ReachInto) -> _Script:
     yield h._move(cmd.hand, h.layout.rest(cmd.hand), lift=0.03)
 
 
-__all__ = ["APPROACH_HEIGHT", "RECEIVE_CAPTURE_RADIUS", "script_for"]
+#: The script of each command type.
+SCRIPTS: dict[type, Callable[[SimulatedHuman, Any], _Script]] = {
+    Pick: _pick, Place: _place, Insert: _insert, Receive: _receive, Hold: _hold, Wait: _wait,
+    Retreat: _retreat, Present: _present, Drop: _drop, ReachInto: _reach_into,
+}
+
+
+__all__ = ["APPROACH_HEIGHT", "SCRIPTS", "RECEIVE_CAPTURE_RADIUS", "script_for"]

@@ -26,23 +26,33 @@ HUMAN_LAYOUT = HumanLayout(rest_forward=0.10)
 class CellLayout:
     """A person's place, location positions [m] that replace the model's, the order of the
     parts laid out on each surface (robot's parts first: nearer the robot), and the surfaces as
-    rectangles for perception (a long storage row reaches from the robot's end to the person's)."""
+    rectangles for perception (a long storage row reaches from the robot's end to the person's);
+    ``present``: where the person brings the bottom centre of a part they hold when the robot
+    mounts its part onto it [m] (within both reaches; None: the person holds it where it is)."""
 
     human: HumanLayout
     positions: dict[str, tuple[float, float, float]]
     order: dict[str, tuple[str, ...]]
     surfaces: dict[str, SurfaceRegion]
+    present: tuple[float, float, float] | None = None
 
 
 WHOLE_BODY_LAYOUTS = {
     "heater": CellLayout(
         human=HumanLayout(position=(1.55, -0.15, 0.0), rest_forward=0.10),
-        positions={"table": (0.80, -0.40, 0.0), "fixture": (0.97, -0.05, 0.0), "handover": (0.85, 0.30, 0.30)},
-        order={"table": ("heater", "ring", "base", "tray")},
-        surfaces={"table": SurfaceRegion((1.00, -0.42), (0.56, 0.16), 0.0),
-                  "fixture": SurfaceRegion((0.97, -0.05), (0.20, 0.16), 0.0)},
+        positions={"table": (0.93, -0.40, 0.0), "fixture": (0.92, -0.05, 0.0), "handover": (0.85, 0.30, 0.30)},
+        order={"table": ("heater", "ring", "tray", "base")},
+        surfaces={"table": SurfaceRegion((0.95, -0.45), (0.62, 0.22), 0.0),
+                  "fixture": SurfaceRegion((0.92, -0.05), (0.20, 0.16), 0.0)},
+        present=(0.85, -0.05, 0.10),
     ),
 }
+
+
+def cell_layout(model: Model) -> CellLayout:
+    """This cell's layout for ``model`` (:data:`HUMAN_LAYOUT` and the model's own positions for
+    a model without one here)."""
+    return WHOLE_BODY_LAYOUTS.get(model.name) or CellLayout(HUMAN_LAYOUT, {}, {}, {})
 
 
 def whole_body_layout(model: Model) -> tuple[Model, HumanLayout, dict[str, SurfaceRegion]]:
@@ -59,4 +69,4 @@ def whole_body_layout(model: Model) -> tuple[Model, HumanLayout, dict[str, Surfa
     return dataclasses.replace(model, locations=locations, initial_objects=initial), layout.human, layout.surfaces
 
 
-__all__ = ["HUMAN_LAYOUT", "WHOLE_BODY_LAYOUTS", "CellLayout", "whole_body_layout"]
+__all__ = ["HUMAN_LAYOUT", "WHOLE_BODY_LAYOUTS", "CellLayout", "cell_layout", "whole_body_layout"]

@@ -13,6 +13,7 @@ from skills.human import (
     Hold,
     Insert,
     Pick,
+    Present,
     ReachInto,
     Receive,
     Retreat,
@@ -174,6 +175,26 @@ def test_hold_keeps_the_part_still(bench):
     bench.run()
     p1, _ = h.world.pose("tray")
     assert h.held == {"right": "tray"} and np.linalg.norm(p1 - p0) < 1e-3
+
+
+def test_present_brings_the_held_part_to_the_point_and_keeps_it_there(bench):
+    h = bench.human
+    at = (0.80, -0.10, 0.10)
+    h.command(Pick("base"), Retreat("right"), Present(at, "right"), Hold(1.0))
+    bench.run(until=lambda: isinstance(h.current, Hold))
+    bottom, _ = h.world.pose("base")
+    assert np.linalg.norm(bottom - np.array(at)) < 1e-3, bottom  # its bottom centre at the point
+    assert h.held == {"right": "base"} and [e.kind for e in h.events] == ["picked", "presented"]
+    bench.run()
+    assert np.linalg.norm(h.world.pose("base")[0] - np.array(at)) < 1e-3  # still there, still held
+    assert h.results[2].status == "succeeded"
+
+
+def test_present_without_a_part_in_the_hand_fails(bench):
+    h = bench.human
+    h.command(Present((0.80, -0.10, 0.10), "left"))
+    bench.run()
+    assert h.results[-1].status == "failed" and h.events == []
 
 
 def test_deviation_take_another_part(bench):

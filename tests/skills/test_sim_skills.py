@@ -3,7 +3,6 @@ actions, guards catch what goes wrong, halting stops the robot smoothly."""
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -133,22 +132,21 @@ def test_proposed_actions_succeed_in_the_simulator_as_predicted(prefix: list[str
 
 
 def test_a_mount_onto_a_part_the_person_holds_ends_joined_after_the_held_part_was_knocked() -> None:
-    """The robot holds the heater over its place on the table; a slow person then picks the
-    base and carries it past the heater to hold it, knocking the heater some 35 mm down in the
-    gripper.  The mount carries the heater by where it sits and ends joined (a sweep found
-    this: the insert went by the grasp as planned, 35 mm too deep, and no join was seen)."""
+    """The robot holds the heater; something knocks it 15 mm down in the gripper (in the old
+    layout a slow person carrying the base past it did, by 35 mm).  The mount carries the heater
+    by where it sits and ends joined (a sweep found this: the insert went by the grasp as
+    planned, too deep, and no join was seen)."""
     with SimWorld(MODEL, seed=0) as world:
-        timing = world.human.timing
-        k = 0.72  # a slow person (the sweep's seed 12)
-        world.human.timing = replace(timing, fitts_a=timing.fitts_a / k, fitts_b=timing.fitts_b / k,
-                                     grasp_median=timing.grasp_median / k,
-                                     release_median=timing.release_median / k, align_median=timing.align_median / k)
         run_actions(world, ["robot:pick_and_hold:heater", "human:pick_and_hold:base"])
         cell = world.cell
+        knocked = cell.part_position("heater") - np.array([0.0, 0.0, 0.015])
+        cell._detach()  # the grasp holds the part where it now sits
+        cell.set_part_position("heater", knocked)
+        cell._attach("heater")
         tcp = (cell.T_world_base @ cell.kin.fk(cell.joint_state()[0]))[:3, 3]
         planned = cell._grasp_height("heater")
         assert float((tcp - cell.part_position("heater"))[2]) > planned + GRASP_SLIP_TOLERANCE_M, \
-            "the person's path no longer knocks the heater in the gripper: knock it here another way"
+            "the heater is not knocked in the gripper: knock it here another way"
         run_actions(world, ["robot+human:mount:heater:base"])
         rel = cell.part_position("heater") - cell.part_position("base")
         offset = np.asarray(MODEL.compounds["heater+base"].offset)

@@ -126,17 +126,17 @@ def test_the_summary_of_a_sweep_folder(tmp_path: Path) -> None:
     # trajectory records that carry a monitor's summary: time per mode and violations are summed
     _episode(sweep, 4, "final", [
         {"event": "trajectory", "t": 5.0, "action": "robot:a", "safety": {
-            "monitor": "tool-point", "time_s": {"free": 1.0, "reduced": 2.5}, "violations": 0,
+            "time_s": {"free": 1.0, "ssm_reduced": 2.5}, "violations": 0,
             "max_speed_ratio": 0.5}},
         {"event": "trajectory", "t": 7.0, "action": "robot:b", "safety": {
-            "monitor": "tool-point", "time_s": {"free": 0.5, "reduced": 0.0}, "violations": 3,
+            "time_s": {"free": 0.5, "ssm_reduced": 0.0, "pfl": 1.0}, "violations": 3,
             "max_speed_ratio": 2.25}}], [], 12.0)
     safety = summarize(sweep)["safety"]
-    assert (safety["mode_s"], safety["violations"]) == ({"free": 1.5, "reduced": 2.5}, 3)
+    assert (safety["mode_s"], safety["violations"]) == ({"free": 1.5, "ssm_reduced": 2.5, "pfl": 1.0, "stopped": 0.0}, 3)
     assert (safety["records"], safety["violating_trajectories"], safety["max_speed_ratio"]) == (2, 1, 2.25)
     assert safety["worst_speed_ratio"] == {"seed": "4", "t": 7.0, "action": "robot:b", "max_speed_ratio": 2.25}
     text = summary_text(summarize(sweep))
-    assert "free 1.5 (37.5 %), reduced 2.5 (62.5 %)" in text
+    assert "free 1.5 (30.0 %), ssm_reduced 2.5 (50.0 %), pfl 1.0 (20.0 %), stopped 0.0 (0.0 %)" in text
     assert "3 in 1 of 2 trajectories; largest speed / allowed 2.250 (seed 4, robot:b)" in text
     png = write_picture(summarize(sweep), tmp_path / "summary.png")
     assert png.read_bytes()[:4] == b"\x89PNG"
@@ -184,6 +184,6 @@ def test_a_robot_moving_while_allowed_no_motion_is_summarised_as_unbounded(tmp_p
     sweep = SweepDir(tmp_path)
     sweep.start({"input": "p.yaml"})
     _episode(sweep, 0, "final", [{"event": "trajectory", "t": 1.0, "action": "robot:a", "safety": {
-        "monitor": "tool-point", "time_s": {"stopped": 0.5}, "violations": 1, "max_speed_ratio": 1e9}}], [], 5.0)
+        "time_s": {"stopped": 0.5}, "violations": 1, "max_speed_ratio": 1e9}}], [], 5.0)
     text = summary_text(summarize(sweep))
     assert "largest speed / allowed unbounded (the robot moved while the monitor allowed no motion)" in text

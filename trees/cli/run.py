@@ -75,8 +75,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help=f"sim-time limit of one action before it counts as failed [s] (default {ACTION_LIMIT_S:g})")
     p.add_argument("--detail", metavar="BRANCH", help=DETAIL_HELP)
     p.add_argument("--safety-samples", metavar="FILE",
-                   help="run the simulated cell under whole-body safety and write one JSONL audit record "
-                        "per control period of robot motion")
+                   help="write one JSONL audit record per control period of robot motion (the cell's "
+                        "whole-body safety monitor: distances, allowed speeds, modes)")
     p.set_defaults(func=run)
 
 
@@ -130,8 +130,7 @@ def make_world(model: Model, deviations: Sequence[str], *, symbolic: bool, seed:
                 confirm = TerminalConfirm(sys.stdin, sys.stdout, wait_s=CONTROL_PERIOD_S)  # sim time keeps pace
             with native_quiet():
                 world = SimWorld(model, seed=seed, gui=gui, deviations=tuple(deviations), confirm=confirm,
-                                 safety_samples=safety_samples,
-                                 safety="whole-body" if safety_samples is not None else True)
+                                 safety_samples=safety_samples)
             return world, "simulated"  # type: ignore[return-value]
     return runner.DeviatingWorld(model, deviations, known=known, idle_s=patience_s + 10.0), "symbolic"
 

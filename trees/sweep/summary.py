@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from skills.safety.monitor import MODES as SAFETY_MODES
 from trees.sweep.store import SweepDir, sort_keys
 
 #: z of the two-sided 95 % interval.
@@ -70,7 +71,6 @@ def summarize(sweep: SweepDir, keys: Iterable[str] | None = None) -> dict[str, A
     failed_actions: Counter[tuple[str, str]] = Counter()
     not_run: list[dict[str, Any]] = []
     modes: dict[str, float] = defaultdict(float)
-    monitors: Counter[str] = Counter()
     safety_records = 0
     safety_violations = 0
     violating_trajectories = 0
@@ -127,10 +127,10 @@ def summarize(sweep: SweepDir, keys: Iterable[str] | None = None) -> dict[str, A
                 safety = r.get("safety")
                 if isinstance(safety, dict):
                     safety_records += 1
-                    monitors[str(safety.get("monitor", "whole-body"))] += 1
-                    for mode, seconds in (safety.get("time_s") or {}).items():
-                        if isinstance(seconds, int | float):
-                            modes[str(mode)] += float(seconds)
+                    times = safety.get("time_s") or {}
+                    for mode in SAFETY_MODES:  # the whole-body monitor's modes (docs/safety.md)
+                        if isinstance(times.get(mode), int | float):
+                            modes[mode] += float(times[mode])
                     count = safety.get("violations")
                     if isinstance(count, int) and count > 0:
                         safety_violations += count
@@ -152,8 +152,7 @@ def summarize(sweep: SweepDir, keys: Iterable[str] | None = None) -> dict[str, A
         "cycle_values_s": [round(c, 3) for c in cycles],
         "cycle_split_median_s": {name: round(float(np.median(v)), 3) for name, v in sorted(splits.items())},
         "safety": {
-            "mode_s": ({m: round(s, 3) for m, s in modes.items()} if safety_records else None),
-            "monitors": dict(sorted(monitors.items())),
+            "mode_s": ({m: round(modes[m], 3) for m in SAFETY_MODES} if safety_records else None),
             "violations": safety_violations if safety_records else None,
             "violating_trajectories": violating_trajectories if safety_records else None,
             "max_speed_ratio": round(max_speed_ratio, 6) if safety_records else None,
@@ -203,8 +202,7 @@ def summary_text(summary: Mapping[str, Any], *, max_rows: int = 15) -> str:
         lines.append("time per safety mode: absent (the episodes' trajectory records carry no safety summary)")
     else:
         total = sum(safety["mode_s"].values())
-        lines.append("time per safety mode of the robot's motions [s] (monitor: "
-                     + ", ".join(f"{m} {n} trajectories" for m, n in safety["monitors"].items()) + "):")
+        lines.append(f"time per safety mode of the robot's motions [s] ({safety['records']} trajectories):")
         lines.append("  " + ", ".join(f"{m} {v:.1f} ({100 * v / total:.1f} %)" if total else f"{m} {v:.1f}"
                                       for m, v in safety["mode_s"].items()))
         worst = safety["worst_speed_ratio"]
