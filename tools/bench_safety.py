@@ -12,6 +12,7 @@ person away (no one for the monitor to see), with their ratio.
     .venv/bin/python tools/bench_safety.py                 # 200 episodes (hours on 2 cores)
     .venv/bin/python tools/bench_safety.py --episodes 4    # a quick look (progress and CPU per episode)
     .venv/bin/python tools/bench_safety.py --distances     # cost of the whole-body distances
+    .venv/bin/python tools/bench_safety.py --actions       # seed 0: each action's time and modes
 
 ``--distances`` runs the heater recipe once (seed 0) and, at every control period, times the
 cell's capsule distances (:class:`skills.simworld.proximity.CellProximity`) against the pybullet
@@ -53,7 +54,8 @@ from skills.simworld.proximity import (  # noqa: E402
 )
 
 
-def episode(seed: int, present: bool, reach: bool, deviate: bool) -> dict:
+def episode(seed: int, present: bool, reach: bool, deviate: bool,
+            per_action: list[tuple[str, float, dict[str, float]]] | None = None) -> dict:
     recipe = load_recipe(ROOT / "recipes" / "heater.yaml")
     engine = engine_for(recipe.model)
     rng = np.random.default_rng(10_000 + seed)
@@ -80,7 +82,14 @@ def episode(seed: int, present: bool, reach: bool, deviate: bool) -> dict:
         state = world.state()
         ok = True
         for action in recipe.actions:
+            t0, n0 = world.sim_time_s, len(world.reports)
             outcome = executor.execute(state, engine.action(state, action.id))
+            if per_action is not None:
+                modes = dict.fromkeys(MODES, 0.0)
+                for r in world.reports[n0:]:
+                    for m in MODES:
+                        modes[m] += (r.safety or {}).get("time_s", {}).get(m, 0.0)
+                per_action.append((action.id, world.sim_time_s - t0, modes))
             if not outcome.ok:
                 ok = False
                 break
@@ -240,14 +249,33 @@ def distances() -> int:
     return 0 if ok and g.min() >= -1e-4 else 1
 
 
+def actions() -> int:
+    """Seed 0 (no reach, no deviation), person present and away: each action's time and the
+    robot's motion time per mode in it."""
+    present: list[tuple[str, float, dict[str, float]]] = []
+    away: list[tuple[str, float, dict[str, float]]] = []
+    a = episode(0, True, False, False, present)
+    b = episode(0, False, False, False, away)
+    print(f"{'action':50s} {'present':>8s} {'away':>6s}  robot motion per mode [s]")
+    for (aid, tp, modes), (_, ta, _) in zip(present, away, strict=True):
+        shown = ", ".join(f"{m} {v:.2f}" for m, v in modes.items() if v > 0) or "-"
+        print(f"{aid:50s} {tp:8.2f} {ta:6.2f}  {shown}")
+    print(f"{'cycle':50s} {a['cycle_s']:8.2f} {b['cycle_s']:6.2f}  ratio {a['cycle_s'] / b['cycle_s']:.2f}")
+    return 0 if a["ok"] and b["ok"] else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=200, help="seeded episodes (default 200)")
     ap.add_argument("--distances", action="store_true",
                     help="time the whole-body distances per control period against the pybullet query")
+    ap.add_argument("--actions", action="store_true",
+                    help="seed 0: each action's time with the person present and away, and its modes")
     args = ap.parse_args(argv)
     if args.distances:
         return distances()
+    if args.actions:
+        return actions()
     if args.episodes < 1:
         ap.error("--episodes: expected at least 1")
     t0 = time.perf_counter()

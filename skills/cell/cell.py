@@ -57,9 +57,10 @@ SOLVER_ITERATIONS = 100
 #: A trajectory must start within this distance of the measured joint positions [rad].
 START_TOLERANCE_RAD = 0.01
 #: Table top at z = 0 (the cell frame: origin at the robot base, z up), from x = -0.35 m behind
-#: the robot to x = 1.65 m, under the person's station of the whole-body layout too.
-TABLE_SIZE = (2.0, 2.0, 0.05)
-TABLE_CENTER = (0.65, 0.0, -0.025)
+#: the robot to x = 1.40 m, the edge in front of the person's station (1.55 m; its body is not
+#: over the table, so it cannot be pinched against the table top).
+TABLE_SIZE = (1.75, 2.0, 0.05)
+TABLE_CENTER = (0.525, 0.0, -0.025)
 #: Gap between parts laid out side by side on a surface [m].
 LAYOUT_GAP_M = 0.06
 #: Joint position gains and velocity gains of pybullet's motor PD.

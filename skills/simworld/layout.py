@@ -28,13 +28,16 @@ class CellLayout:
     parts laid out on each surface (robot's parts first: nearer the robot), and the surfaces as
     rectangles for perception (a long storage row reaches from the robot's end to the person's);
     ``present``: where the person brings the bottom centre of a part they hold when the robot
-    mounts its part onto it [m] (within both reaches; None: the person holds it where it is)."""
+    mounts its part onto it [m] (within both reaches; None: the person holds it where it is);
+    ``initial``: where each part of the initial state lies [m] (bottom centre x, y on its
+    surface; the others as the cell lays them out in a row)."""
 
     human: HumanLayout
     positions: dict[str, tuple[float, float, float]]
     order: dict[str, tuple[str, ...]]
     surfaces: dict[str, SurfaceRegion]
     present: tuple[float, float, float] | None = None
+    initial: dict[str, tuple[float, float]] = dataclasses.field(default_factory=dict)
 
 
 WHOLE_BODY_LAYOUTS = {
@@ -42,9 +45,10 @@ WHOLE_BODY_LAYOUTS = {
         human=HumanLayout(position=(1.55, -0.15, 0.0), rest_forward=0.10),
         positions={"table": (0.93, -0.40, 0.0), "fixture": (0.92, -0.05, 0.0), "handover": (0.85, 0.30, 0.30)},
         order={"table": ("heater", "ring", "tray", "base")},
-        surfaces={"table": SurfaceRegion((0.95, -0.45), (0.62, 0.22), 0.0),
+        surfaces={"table": SurfaceRegion((0.95, -0.51), (0.62, 0.29), 0.0),
                   "fixture": SurfaceRegion((0.92, -0.05), (0.20, 0.16), 0.0)},
         present=(0.85, -0.05, 0.10),
+        initial={"heater": (0.55, -0.45), "ring": (0.78, -0.26), "tray": (0.86, -0.62), "base": (1.00, -0.38)},
     ),
 }
 

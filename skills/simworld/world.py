@@ -92,6 +92,11 @@ class SimWorld(RobotSteps, HumanSteps):
         seeds = np.random.SeedSequence(seed).spawn(4)
         self.rng = np.random.default_rng(seeds[0])
         self.cell = Cell(self.model, np.random.default_rng(seeds[1]), gui=gui)
+        for name in self.cell.part_ids:  # the layout's own places of the initial parts
+            xy = cell_layout(model).initial.get(self.cell.part_types[name].name)
+            if xy is not None:
+                z = float(self.cell.part_position(name)[2])
+                self.cell.set_part_position(name, (xy[0], xy[1], z))
         self.period_s = CONTROL_PERIOD_S
         self.last: dict[str, str] = dict(model.initial_last)
         self.reports: list[ExecutionReport] = []

@@ -35,3 +35,28 @@ def test_deviation_in_the_simulator_is_taught_and_recovered(cobot, policy: Path,
     assert all(r["how"] == "taught" for r in resolutions)
     end = records[-1]
     assert end["event"] == "end" and end["status"] == "final" and end["exit"] == 0
+    assert_safe(records)
+
+
+def assert_safe(records: list[dict]) -> None:
+    """Every trajectory record carries the whole-body monitor's summary, without a violation,
+    a fault or a robot point faster than allowed."""
+    trajectories = [r for r in records if r["event"] == "trajectory"]
+    assert trajectories
+    for r in trajectories:
+        s = r["safety"]
+        assert set(s["time_s"]) == {"free", "ssm_reduced", "pfl", "stopped"}, s
+        assert s["samples"] > 0 and (s["violations"], s["faults"]) == (0, 0), (r["action"], s)
+        assert s["max_speed_ratio"] <= 1.0 and s["max_contact_force_ratio"] <= 1.0, (r["action"], s)
+
+
+@pytest.mark.slow
+def test_the_demo_in_the_simulated_cell_is_safe_in_every_trajectory(cobot, tmp_path: Path) -> None:
+    """``cobot demo`` as a user runs it: the cell (whole-body safety, its default), the demo's
+    deviation taught and the final state reached."""
+    out = cobot("demo", "--out", str(tmp_path))
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+    records = [json.loads(line) for line in (tmp_path / "run.jsonl").read_text().splitlines()]
+    assert records[0]["world"] == "simulated" and records[-1]["status"] == "final"
+    assert [r["how"] for r in records if r["event"] == "resolution"] == ["taught"]
+    assert_safe(records)
