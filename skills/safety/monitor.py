@@ -70,6 +70,18 @@ RESUME_HOLD_S = 0.5
 STANDSTILL_POINT_SPEED = 0.005
 
 
+def human_speed(p: SsmParameters, distance: float) -> float:
+    """The approach speed K [m/s] the whole-body monitor's allowed speed takes at ``distance``
+    [m]: ISO 13855's 2.0 m/s up to the switch (0.5 m), then down to 1.6 m/s linearly over
+    ``human_speed_band`` (never below the standard's value)."""
+    beyond = distance - p.human_speed_switch
+    if beyond <= 0.0:
+        return p.human_speed_near
+    if beyond >= p.human_speed_band:
+        return p.human_speed_far
+    return p.human_speed_near + (p.human_speed_far - p.human_speed_near) * beyond / p.human_speed_band
+
+
 @dataclass(frozen=True)
 class Ssm:
     """The protective separation distance with the executor's braking (see the module doc).
@@ -114,10 +126,12 @@ class Ssm:
         if not distance > self.protective_distance(0.0, n)[0]:
             return 0.0
         p = self.params
-        # S_p is continuous and increasing in v: K = 2.0 up to 0.5 m, then 1.6 (ISO 13855).
-        k = p.human_speed_near if distance <= p.human_speed_switch else p.human_speed_far
+        # K = 2.0 up to 0.5 m, then 1.6 (ISO 13855), here falling linearly from 2.0 to 1.6 over
+        # the band beyond 0.5 m, so that the allowed speed is continuous in the distance
         t = p.reaction_time + self.latency + self.control_period
         z = p.intrusion + p.human_uncertainty + p.robot_uncertainty
+        # (where S_p at rest with K = 2.0 is already beyond 0.5 m, ISO's K is 1.6 throughout)
+        k = human_speed(p, distance) if p.human_speed_near * t + z <= p.human_speed_switch else p.human_speed_far
         if n > 0.0:  # v <= n: c2 v^2 + b v + c = 0
             a = self.scale_rate * n
             c2, b, c = 1.0 / (2.0 * a), t + k / a, k * t + z - distance

@@ -41,6 +41,12 @@ HUMAN_SPEED_FAR = 1.6
 HUMAN_SPEED_NEAR = 2.0
 #: Distance [m] at which ISO 13855 switches from K = 2.0 to K = 1.6 m/s.
 HUMAN_SPEED_SWITCH_DISTANCE = 0.5
+#: Distance [m] beyond the switch over which the whole-body monitor's allowed speed takes K from
+#: 2.0 down to 1.6 m/s linearly (ISO 13855 takes 1.6 there at once: this is more conservative).
+#: With the switch at once the allowed speed fell by up to 40 % within one control period as a
+#: robot point came within 0.5 m of the neck, faster than the executor can slow (one sample
+#: 9 % above the allowed speed in the heater's grasp-fail run); with the band it is continuous.
+HUMAN_SPEED_BAND = 0.05
 #: Robot reaction time T_r [s]: detection to start of braking (REFERENCE.md example value).
 REACTION_TIME = 0.1
 #: Robot stopping time T_s [s]: UR10, stop category 0, full extension, 10 kg payload, with a
@@ -89,6 +95,7 @@ class SsmParameters:
     human_speed_far: float = HUMAN_SPEED_FAR
     human_speed_near: float = HUMAN_SPEED_NEAR
     human_speed_switch: float = HUMAN_SPEED_SWITCH_DISTANCE
+    human_speed_band: float = HUMAN_SPEED_BAND
     reaction_time: float = REACTION_TIME
     stopping_time: float = STOPPING_TIME
     detection_resolution: float = DETECTION_RESOLUTION

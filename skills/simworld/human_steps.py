@@ -37,6 +37,10 @@ class HumanSteps(CellParts):
                     self.deviation_log.append((self.sim_time_s, "human-other-part",
                                                f"the human takes {body} instead of {step.part}"))
             h.command = Pick(body, self._hand(near=self.cell.part_position(body)))
+            if body != self._body_of(step.part, step.source):
+                # the other part is not what the process needs next: held by the body, not
+                # with the arm stretched over the table where the robot goes on working
+                h.commands.append(Retreat(h.command.hand))
         elif step.do == "place":
             assert step.at is not None and step.part is not None
             body = self._body_of(step.part, f"held:{step.agent}")
@@ -46,7 +50,7 @@ class HumanSteps(CellParts):
             h.command = Place((float(spot[0]), float(spot[1]), float(spot[2])), hand, surface)
             h.commands.append(Retreat(hand))  # the empty hand withdraws from the shared fixture
             if "unknown-state" in self.deviations:
-                extra = self._unasked_move(body, spot)
+                extra = self._unasked_move(body, spot, freed=hand)
                 if extra:
                     self.deviations.discard("unknown-state")
                     h.commands.extend(extra)
@@ -95,7 +99,7 @@ class HumanSteps(CellParts):
         human.command(h.command, *h.commands)
         self._humans.append(h)
 
-    def _unasked_move(self, busy: str, reserved: np.ndarray) -> list[Any]:
+    def _unasked_move(self, busy: str, reserved: np.ndarray, freed: str) -> list[Any]:
         """Commands for a move nobody asked for: another free part the human may handle, to
         another surface (the ``unknown-state`` deviation)."""
         for name in sorted(self.cell.part_ids):
@@ -110,7 +114,10 @@ class HumanSteps(CellParts):
             if not others:
                 continue
             spot = self._slot(others[0], kind, reserved=[reserved], agent_type="human")
-            hand = self._hand(near=self.cell.part_position(name))
+            # the hand nearest the part among the free ones and ``freed`` (empty by then)
+            layout = self.human.layout
+            hands = [h for h in ("right", "left") if h not in self.human.held or h == freed]
+            hand = min(hands, key=lambda h: float(np.linalg.norm(self.cell.part_position(name) - layout.shoulder(h))))
             self.deviation_log.append((self.sim_time_s, "unknown-state",
                                        f"the human also moves {kind} to {others[0]}, unasked"))
             return [Pick(name, hand), Place((float(spot[0]), float(spot[1]), float(spot[2])), hand, others[0]),

@@ -46,7 +46,7 @@ WHOLE_BODY_LAYOUTS = {
         positions={"table": (0.93, -0.40, 0.0), "fixture": (0.92, -0.05, 0.0), "handover": (0.85, 0.30, 0.30)},
         order={"table": ("heater", "ring", "tray", "base")},
         surfaces={"table": SurfaceRegion((0.95, -0.51), (0.62, 0.29), 0.0),
-                  "fixture": SurfaceRegion((0.92, -0.05), (0.20, 0.16), 0.0)},
+                  "fixture": SurfaceRegion((0.92, -0.05), (0.32, 0.16), 0.0)},
         present=(0.85, -0.05, 0.10),
         initial={"heater": (0.55, -0.45), "ring": (0.78, -0.26), "tray": (0.86, -0.62), "base": (1.00, -0.38)},
     ),

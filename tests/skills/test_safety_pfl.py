@@ -78,6 +78,26 @@ def test_bad_limits_files_name_line_and_field(tmp_path):
 SSM = Ssm(SsmParameters(), latency=0.048, scale_rate=4.0, control_period=0.008)
 
 
+def test_the_allowed_speed_is_continuous_across_the_switch_of_the_approach_speed():
+    """ISO 13855's K jumps from 2.0 to 1.6 m/s at 0.5 m; the monitor takes K down linearly over
+    the next 0.05 m (never below the standard's value), so the allowed speed has no step down."""
+    from skills.safety.monitor import human_speed
+
+    cell = Ssm(SsmParameters(reaction_time=0.016), latency=0.048, scale_rate=4.0, control_period=0.008)
+    p = cell.params
+    assert [human_speed(p, d) for d in (0.45, 0.5, 0.525, 0.55, 0.7)] == pytest.approx([2.0, 2.0, 1.8, 1.6, 1.6])
+    at = [cell.speed(0.5 + k * 1e-4, 1.0) for k in range(-5, 1006)]
+    assert at[0] > 0.0 and max(abs(b - a) for a, b in zip(at, at[1:], strict=False)) < 1e-3  # no jump
+    assert all(b >= a for a, b in zip(at, at[1:], strict=False))  # farther: never slower
+    # in the band the speed is the one of S_p with K interpolated: here K = 1.8 at 0.525 m
+    t, z, v = 0.016 + 0.048 + 0.008, 0.278, cell.speed(0.525, 1.0)
+    assert v > 0.0 and 1.8 * t + v * t + 1.8 * v / 4.0 + v * v / 8.0 + z == pytest.approx(0.525)
+    # without the band the step at 0.5 m: 2.0 m/s just inside, 1.6 m/s just beyond
+    iso = Ssm(SsmParameters(reaction_time=0.016, human_speed_band=1e-9), latency=0.048, scale_rate=4.0,
+              control_period=0.008)
+    assert iso.speed(0.5001, 1.0) > 1.3 * iso.speed(0.4999, 1.0)
+
+
 def test_protective_distance_by_hand():
     # at rest: K (T_r + L) + C + Z_d + Z_r + K P, K = 2.0 gives 0.59 m > 0.5, so K = 1.6
     expected = 1.6 * (0.1 + 0.048) + 0.208 + 0.05 + 0.02 + 1.6 * 0.008

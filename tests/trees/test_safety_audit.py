@@ -24,7 +24,8 @@ ROOT = Path(__file__).resolve().parents[2]
 def _speed_ssm(d: float, n: float, c: dict) -> float:
     """The largest v with S(v) <= d, S(v) = K (T_r + L + P) + v (T_r + L + P) + K v / a
     + v^2 / (2 a) + C + Z_d + Z_r with a = rate * n for v <= n, and with the braking time
-    L + 1/rate beyond; K = 2.0 if that is <= 0.5 m, else 1.6."""
+    L + 1/rate beyond; K = 2.0 within 0.5 m, 1.6 beyond 0.5 m + the band, linear between
+    (1.6 throughout where S at rest with K = 2.0 exceeds 0.5 m)."""
     t = c["reaction_time_s"] + c["braking_latency_s"] + c["control_period_s"]
     z = c["intrusion_m"] + c["human_uncertainty_m"] + c["robot_uncertainty_m"]
 
@@ -41,10 +42,14 @@ def _speed_ssm(d: float, n: float, c: dict) -> float:
 
     if d <= s_iso(0.0):
         return 0.0
+    beyond = min(max(d - c["human_speed_switch_m"], 0.0), c["human_speed_band_m"]) / c["human_speed_band_m"]
+    k = c["human_speed_near_m_s"] + (c["human_speed_far_m_s"] - c["human_speed_near_m_s"]) * beyond
+    if s(0.0, c["human_speed_near_m_s"]) > c["human_speed_switch_m"]:  # ISO's K = 1.6 throughout
+        k = c["human_speed_far_m_s"]
     lo, hi = 0.0, 100.0
     for _ in range(80):
         mid = (lo + hi) / 2
-        lo, hi = (mid, hi) if s_iso(mid) <= d else (lo, mid)
+        lo, hi = (mid, hi) if s(mid, k) <= d else (lo, mid)
     return lo
 
 

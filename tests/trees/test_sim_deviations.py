@@ -58,5 +58,6 @@ def test_the_demo_in_the_simulated_cell_is_safe_in_every_trajectory(cobot, tmp_p
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
     records = [json.loads(line) for line in (tmp_path / "run.jsonl").read_text().splitlines()]
     assert records[0]["world"] == "simulated" and records[-1]["status"] == "final"
-    assert [r["how"] for r in records if r["event"] == "resolution"] == ["taught"]
+    resolutions = [r["how"] for r in records if r["event"] == "resolution"]
+    assert "taught" in resolutions and set(resolutions) <= {"taught", "known-state"}, resolutions
     assert_safe(records)
