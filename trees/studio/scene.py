@@ -34,10 +34,9 @@ HUMAN_SHIRT = (76, 128, 90)
 #: The colour of the safety text per mode of the safety layer.
 MODE_WORDS = {
     "free": "free (no one near)",
-    "reduced": "reduced speed",
-    "slowing": "slowing down",
+    "ssm_reduced": "slowed by separation monitoring",
     "stopped": "protective stop",
-    "pfl": "power and force limited (contact planned)",
+    "pfl": "power and force limited",
 }
 
 
@@ -168,14 +167,12 @@ class CellView:
         monitor = getattr(self.world, "monitor", None)
         if monitor is None:
             return "Safety: off"
-        ssm = monitor.ssm
         mode = MODE_WORDS.get(monitor.mode, monitor.mode)
-        separation = ssm.separation
+        separation = monitor.separation_m  # whole body, the last control period of motion
         text = f"Safety: **{mode}**"
-        if np.isfinite(separation):
+        if separation is not None and np.isfinite(separation):
             text += f"; separation {separation:.2f} m"
-            if ssm.samples:
-                text += f" (protective distance {ssm.samples[-1].protective_distance:.2f} m)"
+            text += f" (protective distance at rest {monitor.ssm.protective_distance(0.0, 1.0)[0]:.2f} m)"
         return text
 
     def close(self) -> None:
