@@ -14,7 +14,7 @@ cycle with both agents at work, the smallest separation and whether the run ende
 the means per input and mode, and concurrent / sequential in the same run.
 
 Usage: ``python tools/bench_cycle.py [--seeds N] [--only recipe|policy] [--dispatch D] [--symbolic]
-[--safety tool-point|whole-body] [--forecast on|off|both]`` (whole-body: each run also prints the
+[--forecast on|off|both]`` (the cell runs whole-body safety; each run also prints the
 control periods the online scaler slowed, the moves planned at a forecast cap and the violations;
 ``--forecast both`` runs each twice, planned at the cell's limit, ``:off``, and at the forecast, ``:on``)
 (``--symbolic``: the symbolic world, one second per step, a few seconds in all).
@@ -55,7 +55,7 @@ def demo_profile(directory: Path) -> Profile:
 
 
 def one_run(kind: str, concurrent: bool, seed: int, symbolic: bool, profile: Profile,
-            safety: str = "tool-point", forecast: bool = True) -> dict[str, Any]:
+            forecast: bool = True) -> dict[str, Any]:
     recipe = load_recipe(ROOT / "recipes" / "heater.yaml")
     model = recipe.model
     tree = (compile_recipe(recipe, concurrent=concurrent) if kind == "recipe"
@@ -73,8 +73,7 @@ def one_run(kind: str, concurrent: bool, seed: int, symbolic: bool, profile: Pro
             if record.get("record") == "sample":
                 samples.append(float(record["scale"]))
 
-        world = SimWorld(model, seed=seed, safety=safety,
-                         safety_samples=sink if safety == "whole-body" else None)
+        world = SimWorld(model, seed=seed, safety_samples=sink)
         if not forecast:
             world.cell.speed_forecast = None  # planned at the cell's limit, slowed online only
     try:
@@ -88,8 +87,7 @@ def one_run(kind: str, concurrent: bool, seed: int, symbolic: bool, profile: Pro
     planned = [{k: v for k, v in t.items() if k != "allowed_duration_s"} for t in result.log.of("trajectory")]
     report["planned_bound_s"] = lower_bound(result.jobs, planned, result.start_s, result.end_s,
                                             result.status == "final").bound_s
-    report["pfl_time_s"] = getattr(getattr(world, "monitor", None), "pfl_time_s", None)
-    if not symbolic and safety == "whole-body":
+    if not symbolic:
         report["slowed"] = sum(1 for s in samples if s < 1.0 - 1e-9)
         report["samples"] = len(samples)
         report["violations"] = sum((t.get("safety") or {}).get("violations", 0)
@@ -104,14 +102,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", choices=("recipe", "policy"))
     parser.add_argument("--symbolic", action="store_true")
     parser.add_argument("--dispatch", choices=("sequential", "concurrent"), help="only this dispatch")
-    parser.add_argument("--safety", choices=("tool-point", "whole-body"), default="tool-point",
-                        help="the cell's safety (whole-body: also the samples the online scaler slowed)")
     parser.add_argument("--forecast", choices=("on", "off", "both"), default="on",
-                        help="whole-body: plan moves at the forecast allowed speed (both: each run twice)")
+                        help="plan moves at the forecast allowed speed (both: each run twice)")
     args = parser.parse_args(argv)
     kinds = [args.only] if args.only else ["recipe", "policy"]
     modes = [args.dispatch] if args.dispatch else ["sequential", "concurrent"]
-    if args.safety == "whole-body" and args.forecast != "on":
+    if not args.symbolic and args.forecast != "on":
         modes = [f"{m}{tag}" for m in modes for tag in ((":off", ":on") if args.forecast == "both" else (":off",))]
     with tempfile.TemporaryDirectory() as tmp:
         profile = demo_profile(Path(tmp))
@@ -123,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
             for seed in range(args.seeds):
                 t0 = time.perf_counter()
                 r = one_run(kind, mode.startswith("concurrent"), seed, args.symbolic, profile,
-                            args.safety, not mode.endswith(":off"))
+                            not mode.endswith(":off"))
                 wall = time.perf_counter() - t0
                 rows.setdefault((kind, mode), []).append(r)
                 both = 100 * r["both_s"] / r["cycle_s"] if r["cycle_s"] else 0.0
