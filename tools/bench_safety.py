@@ -11,6 +11,7 @@ person away (no one for the monitor to see), with their ratio.
 
     .venv/bin/python tools/bench_safety.py                 # 200 episodes (hours on 2 cores)
     .venv/bin/python tools/bench_safety.py --episodes 4    # a quick look (progress and CPU per episode)
+    .venv/bin/python tools/bench_safety.py --jobs 2        # 200 episodes, two at a time
     .venv/bin/python tools/bench_safety.py --distances     # cost of the whole-body distances
     .venv/bin/python tools/bench_safety.py --actions       # seed 0: each action's time and modes
 
@@ -27,6 +28,8 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import nullcontext
 from pathlib import Path
 
 import numpy as np
@@ -264,9 +267,20 @@ def actions() -> int:
     return 0 if a["ok"] and b["ok"] else 1
 
 
+def both_runs(seed: int) -> tuple[int, dict, dict, float]:
+    """One episode: the person present, then away; with the CPU time both took [s]."""
+    reach, deviate = seed % 2 == 1, seed % 3 == 2
+    c0 = time.process_time()
+    a = episode(seed, True, reach, deviate)
+    b = episode(seed, False, reach, deviate)
+    return seed, a, b, time.process_time() - c0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=200, help="seeded episodes (default 200)")
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="episodes run side by side in this many processes (results printed in seed order)")
     ap.add_argument("--distances", action="store_true",
                     help="time the whole-body distances per control period against the pybullet query")
     ap.add_argument("--actions", action="store_true",
@@ -284,25 +298,25 @@ def main(argv: list[str] | None = None) -> int:
     mode_time = dict.fromkeys(MODES, 0.0)
     present, away, failed = [], [], 0
     cpu: list[float] = []
-    for seed in range(args.episodes):
-        reach, deviate = seed % 2 == 1, seed % 3 == 2
-        c0 = time.process_time()
-        a = episode(seed, True, reach, deviate)
-        b = episode(seed, False, reach, deviate)
-        cpu.append(time.process_time() - c0)
-        failed += int(not a["ok"]) + int(not b["ok"])
-        present.append(a["cycle_s"])
-        away.append(b["cycle_s"])
-        for s in a["safety"]:
-            for k in totals:
-                totals[k] += s[k]
-            worst_force = max(worst_force, s["max_contact_force_ratio"])
-            worst_ratio = max(worst_ratio, s["max_speed_ratio"])
-            for m in MODES:
-                mode_time[m] += s["time_s"][m]
-        print(f"episode {seed + 1}/{args.episodes} (seed {seed}): cycle {a['cycle_s']:.1f} s present, "
-              f"{b['cycle_s']:.1f} s away, violations {sum(s['violations'] for s in a['safety'])}, "
-              f"CPU {cpu[-1]:.1f} s (both runs); elapsed {time.perf_counter() - t0:.0f} s", flush=True)
+    if args.jobs < 1:
+        ap.error("--jobs: expected at least 1")
+    with ProcessPoolExecutor(args.jobs) if args.jobs > 1 else nullcontext() as pool:
+        runs = pool.map(both_runs, range(args.episodes)) if pool else map(both_runs, range(args.episodes))
+        for seed, a, b, used in runs:
+            cpu.append(used)
+            failed += int(not a["ok"]) + int(not b["ok"])
+            present.append(a["cycle_s"])
+            away.append(b["cycle_s"])
+            for s in a["safety"]:
+                for k in totals:
+                    totals[k] += s[k]
+                worst_force = max(worst_force, s["max_contact_force_ratio"])
+                worst_ratio = max(worst_ratio, s["max_speed_ratio"])
+                for m in MODES:
+                    mode_time[m] += s["time_s"][m]
+            print(f"episode {seed + 1}/{args.episodes} (seed {seed}): cycle {a['cycle_s']:.1f} s present, "
+                  f"{b['cycle_s']:.1f} s away, violations {sum(s['violations'] for s in a['safety'])}, "
+                  f"CPU {cpu[-1]:.1f} s (both runs); elapsed {time.perf_counter() - t0:.0f} s", flush=True)
     moving = sum(mode_time.values()) or 1.0
     print()
     print(f"episodes: {args.episodes} (person present and away each); not finished: {failed}")
