@@ -7,8 +7,8 @@ same run (a figure, never a timed test):
 Columns: the measure, the reference, their ratio, the goal. CPU time (``time.process_time``),
 medians of repeats. ``--quick`` skips the heater runs (about 40 s of CPU).
 
-1. heater run: simulated time per CPU second, against raw pybullet stepping the same cell, with
-   the default safety monitor and with the whole-body one (``--safety-samples``); and the CPU
+1. heater run: simulated time per CPU second, against raw pybullet stepping the same cell, under
+   the cell's whole-body safety, and with its audit file written too (``--safety-samples``); and the CPU
    of its physics alone (inside ``stepSimulation``), the most the run could reach with
    everything else free;
 2. the compiled heater policy tree's tick per node, against a plain py_trees tree of the same shape;
@@ -79,8 +79,8 @@ def raw_stepping_speed(cell: Cell, steps: int = 4000) -> float:
 
 def heater_run_speed(whole_body: bool = False) -> tuple[float, float, float]:
     """(simulated s per CPU s, simulated s, CPU s inside ``stepSimulation``) of ``cobot run
-    recipes/heater.yaml --seed 0`` (with ``--safety-samples FILE``, the whole-body safety
-    monitor, when ``whole_body``)."""
+    recipes/heater.yaml --seed 0`` (with ``--safety-samples FILE``, the monitor's audit record
+    of every control period written too, when ``whole_body``)."""
     from pybullet_utils.bullet_client import BulletClient
 
     from trees.cli import main
@@ -264,7 +264,7 @@ def main() -> None:
         plan_s, calc_s = ruckig_costs(cell, moves[:10])
         chain_s, pin_s = kinematics_costs(cell, rng)
     if not args.quick:
-        for label, whole_body in (("", False), (", whole-body safety (--safety-samples)", True)):
+        for label, whole_body in (("", False), (", audit file written (--safety-samples)", True)):
             speed, sim, physics = heater_run_speed(whole_body)
             rows.append((f"heater run{label} ({sim:.1f} s simulated), sim / CPU time", f"{speed:.1f} x real time",
                          f"raw stepping at {SIM_RATE_HZ} Hz: {raw:.1f} x", f"{raw / speed:.1f} x slower",
