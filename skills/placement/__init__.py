@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -67,11 +68,13 @@ from skills.placement.geometry import (
 )
 from skills.placement.records import ContactMonitor, PartResult, RunResult
 from skills.placement.scene import PlanningScene
+from skills.placement.trials import MAX_ORDER_TRIES, execute_with_trials
 
 __all__ = [
     "APPROACH_M",
     "DENSITY_KG_M3",
     "DOF_STEP_RAD",
+    "MAX_ORDER_TRIES",
     "SETTLE_S",
     "Assembly",
     "ContactMonitor",
@@ -87,9 +90,15 @@ __all__ = [
 
 
 def execute_plan(plan: Plan, seed: int = 0, gui: bool = False, reference: Reference | None = None,
-                 use_meshes: bool = True, reorder: bool = True) -> RunResult:
-    """Assemble ``plan``'s product in a new cell and measure each part (see the module docstring)."""
+                 use_meshes: bool = True, reorder: bool = True, tries: int = MAX_ORDER_TRIES,
+                 progress: Callable[[str], None] | None = None) -> RunResult:
+    """Assemble ``plan``'s product in a new cell and measure each part (see the module
+    docstring); ``reorder``: the layout may reorder the steps and, when a step still fails, up
+    to ``tries`` other orders are tried in scratch cells (:mod:`skills.placement.trials`),
+    ``progress`` told of each."""
     ref = reference if reference is not None else plan_reference(plan)
+    if reorder:
+        return execute_with_trials(plan, ref, seed, gui=gui, use_meshes=use_meshes, tries=tries, progress=progress)
     assembly = Assembly(plan, ref, np.random.default_rng(seed), gui=gui, use_meshes=use_meshes, reorder=reorder)
     try:
         return assembly.run()
@@ -104,6 +113,9 @@ def write_log(result: RunResult, out_dir: Path) -> Path:
     lines = [json.dumps(result.reordered, sort_keys=False)] if result.reordered else []
     lines += [json.dumps(t, sort_keys=False) for t in result.trajectories]
     lines += [json.dumps(p.record(), sort_keys=False) for p in result.parts]
+    if result.orders_tried:
+        lines.append(json.dumps({"record": "orders-tried", "orders": result.orders_tried,
+                                 "why": "a step of the plan's order failed; no other order tried assembles"}))
     lines.append(json.dumps({"record": "summary", "product": result.product, "parts": len(result.parts),
                              "fallen": result.fallen, "trajectories": len(result.trajectories),
                              "watched": result.watched, "knocked": result.knocked, "penetrating": result.penetrating,
@@ -129,13 +141,17 @@ def run_plan_file(path: str | Path, seed: int, out_dir: Path, gui: bool = False)
     if not plan.steps:
         print(f"{path}: {incomplete}", file=sys.stderr)
         return 1
-    result = execute_plan(plan, seed=seed, gui=gui, reference=reference)
+    result = execute_plan(plan, seed=seed, gui=gui, reference=reference,
+                          progress=lambda message: print(f"{path}: {message}", file=sys.stderr, flush=True))
     write_log(result, Path(out_dir))
     for r in result.parts:
         print(f"{r.part}: {r.position_error_mm:.1f} mm, {r.orientation_error_deg:.1f} deg"
               + (" FALLEN" if r.fallen else "") + (f" ({r.note})" if r.note else ""), file=sys.stderr)
     if result.reordered:
         print(f"{path}: steps reordered to {', '.join(result.reordered['to'])}: {result.reordered['why']}", file=sys.stderr)
+    if result.orders_tried:
+        print(f"{path}: {len(result.orders_tried)} other order(s) tried, none assembles: "
+              + "; ".join(f"{', '.join(t['order'])}: {t['result']}" for t in result.orders_tried), file=sys.stderr)
     for k in result.knocked:
         print(f"{k['part']}: KNOCKED while placing {k['during']} (moved {k['moved_mm']} mm, turned {k['turned_deg']} deg)",
               file=sys.stderr)

@@ -17,7 +17,11 @@ from skills.motion import HOME_Q, MotionError, plan_path, plan_point_to_point
 from skills.placement.geometry import (
     _T,
     APPROACH_M,
+    F64,
     RELEASE_SETTLE_S,
+    RETREAT_M,
+    SEAT_DEPTH_M,
+    SEAT_MAX_M,
     SETTLE_S,
     PlacementError,
     _quat_xyzw,
@@ -65,49 +69,143 @@ class Assembly(Motions):
             turn = math.acos(float(np.clip((np.trace(R_tool.T @ T_goal[:3, :3]) - 1) / 2, -1, 1)))
             goals.append((turn, abs(angle), angle, T_pc))
         goals.sort(key=lambda x: (round(x[0], 6), x[1]))
-        errors = []
+        errors: list[str] = []
+        others: list[str] = []
         hangs = self._hangs(c)
+        # every goal the usual way first, then every goal from the other sides; each goal where
+        # the child meets its parent (seated), not deeper
+        ways = []
         for _, _, angle, T_pc in goals:
-            T_goal_part = T_parent @ T_pc
-            T_goal = T_goal_part @ T_part_tcp
-            if hangs:
-                # a hanging child comes in sideways at its slot's height, from outside the parent's
-                # outline on its own side (straight from there onto its slot)
-                u = T_goal_part[:3, 3] - T_parent[:3, 3]
-                u[2] = 0.0
-                u /= max(float(np.linalg.norm(u)), 1e-9)
-                T_out = T_goal.copy()
-                T_out[:3, 3] += u * max(APPROACH_M, self._out_offset(T_goal_part, part, c.parent, u))
-                finish = [("line", T_goal)]
-            else:
-                # along its own axis from APPROACH_M above, reached from outside the parent's outline
-                # on the robot's side
-                T_app_part = T_goal_part.copy()
-                T_app_part[:3, 3] += T_goal_part[:3, 1] * APPROACH_M
-                T_app = T_app_part @ T_part_tcp
-                u = np.array([-1.0, 0.0, 0.0])
-                T_out = T_app.copy()
-                T_out[:3, 3] += u * self._out_offset(T_app_part, part, c.parent, u)
-                finish = [("line", T_app), ("line", T_goal)]
+            T_goal_part, short = self._seat(c, T_parent @ T_pc, angle, hangs)
+            ways += [(k, angle, short, way) for k, way in
+                     enumerate(self._approaches(c, T_goal_part, T_part_tcp, T_parent, hangs))]
+        for k, angle, short, (side, T_out, finish) in sorted(ways, key=lambda w: w[0]):
             try:
                 q_now, _ = self.cell.joint_state()
+                if k:  # another side: its last moves must clear the placed parts, whatever comes before
+                    self._plan_moves(finish, self._ik_elbow_up(T_out, q_now), touch_parent_last=True)
                 moves = self._plan_transfer(T_out, q_now, finish, touch_parent_last=True)
             except (MotionError, PlacementError) as error:
-                errors.append(f"{math.degrees(angle):.0f} deg: {error}")
+                (others if k else errors).append(f"{math.degrees(angle):.0f} deg{', in ' + side if k else ''}: {error}")
                 continue
             phases = ["transfer"] * (len(moves) - len(finish)) + ["approach-slot", "insert"][-len(finish):]
             self._execute(moves, part, phases, touch_parent_last=True)
             joined, slot = self._join(part, c.parent)
             self._release()
-            T_back = self.T_world_tcp()
-            T_away = T_back.copy()
-            T_away[:3, 3] -= T_back[:3, 2] * 0.12
-            q_now, _ = self.cell.joint_state()
-            self._execute(self._plan_moves([("line", T_away)], q_now), part, "retreat")  # the fingers leave the part
+            self._retreat(part)
             self._scene_part(part)
-            return PartResult(part, slot, joined, 0.0, 0.0, False, math.degrees(angle))
+            return PartResult(part, slot, joined, 0.0, 0.0, False, math.degrees(angle),
+                              note="" if not k else f"came in {side}", stopped_short_mm=1000.0 * short)
         self._release()
-        raise PlacementError(f"no goal of '{part}' within its degrees of freedom could be planned: " + "; ".join(errors))
+        raise PlacementError(f"no goal of '{part}' within its degrees of freedom could be planned: " + "; ".join(errors)
+                             + (f"; nor from {len(others)} other ways in (first: {others[0]})" if others else ""))
+
+    def _seat(self, c: Constraint, T_goal_part: F64, angle: float, hangs: bool) -> tuple[F64, float]:
+        """Where the insert ends: the plan's pose, or, when the child would lie deeper in its
+        parent there than at its nearest slot (turned by ``angle`` about its free axis) plus
+        SEAT_DEPTH_M, the pose moved back (a leg along its own y, away from the parent; a
+        hanging child sideways out along its insert, else along its own y) until it meets the
+        parent as at its slot; at most SEAT_MAX_M [m], else the plan's pose (the penetration check judges it).  The depths are
+        queries in the cell with the bodies put back (its saved state restored, nothing
+        stepped).  Returns ``(T_world_part, how far back [m])``."""
+        body, parent = self.ids[c.child], self.ids[c.parent]
+        T_parent = self.T_world_root if c.parent == self.plan.root else self.T_world(c.parent)
+        kind = self.plan.part_type(c.child)
+        slots = [s for s in self.reference.slots if s.child_type == kind and s.ref_id not in self._taken]
+        if not slots:
+            return T_goal_part, 0.0
+        T_rel = np.linalg.inv(T_parent) @ T_goal_part
+        slot = min(slots, key=lambda s: position_error_m(T_rel, s.matrix()))
+        T_slot = slot.matrix()
+        free = c.dof.free_rotation_axes()
+        if free:
+            T_slot = T_slot @ _T(_rot(free[0], angle), (0, 0, 0))
+        ways_back = [T_goal_part[:3, 1].copy()]  # the child's own y points away from its parent
+        if hangs:
+            out = T_goal_part[:3, 3] - T_parent[:3, 3]
+            out[2] = 0.0
+            ways_back.insert(0, out / max(float(np.linalg.norm(out)), 1e-9))
+
+        def depth(T_world_part: F64) -> float:
+            T_com = T_world_part @ _T(np.eye(3), self.com[c.child])
+            self.p.resetBasePositionAndOrientation(body, T_com[:3, 3].tolist(), _quat_xyzw(T_com[:3, :3]))
+            return depth_m(self.p, body, parent)
+
+        def moved(back: F64, s: float) -> F64:
+            T = T_goal_part.copy()
+            T[:3, 3] += back * s
+            return T
+
+        state = self.p.saveState()
+        try:
+            allowed = depth(T_parent @ T_slot) + SEAT_DEPTH_M
+            if depth(T_goal_part) <= allowed:
+                return T_goal_part, 0.0
+            for back in ways_back:
+                if depth(moved(back, SEAT_MAX_M)) > allowed:
+                    continue
+                lo, hi = 0.0, SEAT_MAX_M  # too deep at lo, seated at hi
+                while hi - lo > 2e-4:
+                    mid = (lo + hi) / 2.0
+                    lo, hi = (mid, hi) if depth(moved(back, mid)) > allowed else (lo, mid)
+                return moved(back, hi), hi
+            return T_goal_part, 0.0
+        finally:
+            self.p.restoreState(state)
+            self.p.removeState(state)
+
+    def _retreat(self, part: str) -> None:
+        """The open fingers leave the placed part back along the tool axis: RETREAT_M, or less
+        where the straight line would pass a wrist singularity (IK jumps: the back's retreat
+        towards the robot's base), but never less than the fingers need to clear its edge."""
+        T_back = self.T_world_tcp()
+        q_now, _ = self.cell.joint_state()
+        errors = []
+        for distance in RETREAT_M:
+            T_away = T_back.copy()
+            T_away[:3, 3] -= T_back[:3, 2] * distance
+            try:
+                moves = self._plan_moves([("line", T_away)], q_now)
+            except (MotionError, PlacementError) as error:
+                errors.append(f"{100 * distance:.0f} cm: {error}")
+                continue
+            self._execute(moves, part, "retreat")
+            return
+        raise PlacementError(f"the fingers cannot leave '{part}' (joined): " + "; ".join(errors))
+
+    def _approaches(self, c: Constraint, T_goal_part: F64, T_part_tcp: F64, T_parent: F64,
+                    hangs: bool) -> list[tuple[str, F64, list[tuple[str, F64]]]]:
+        """Ways in to the slot, ``(side, T_world_tcp outside the parent's outline, final moves)``,
+        the usual one first: a hanging child (the back) sideways at its slot's height, straight
+        out from the parent's centre, then at 45 deg to that and along the parent's edge (both
+        ways); a standing child (a leg) along its own axis from APPROACH_M above, reached from the
+        robot's side, then at 45 deg to it and from either side (its transfer then comes round
+        the parts placed before it).  Which one is used is decided by collision checks in the
+        planning scene (see :meth:`place_step`)."""
+        T_goal = T_goal_part @ T_part_tcp
+        if hangs:
+            u = T_goal_part[:3, 3] - T_parent[:3, 3]
+            u[2] = 0.0
+            u /= max(float(np.linalg.norm(u)), 1e-9)
+            start, reach, finish = T_goal_part, T_goal, [("line", T_goal)]
+            least = APPROACH_M
+        else:
+            u = np.array([-1.0, 0.0, 0.0])
+            start = T_goal_part.copy()
+            start[:3, 3] += T_goal_part[:3, 1] * APPROACH_M
+            reach = start @ T_part_tcp
+            finish = [("line", reach), ("line", T_goal)]
+            least = 0.0
+        t = np.cross(np.array([0.0, 0.0, 1.0]), u)
+        sides = [("the usual way", u), ("turned 45 deg from the usual way", (u + t) / math.sqrt(2)),
+                 ("turned -45 deg from the usual way", (u - t) / math.sqrt(2)),
+                 ("turned 90 deg from the usual way", t), ("turned -90 deg from the usual way", -t)]
+        out = []
+        for side, d in sides:
+            T_out = reach.copy()
+            T_out[:3, 3] += d * max(least, self._out_offset(start, c.child, c.parent, d))
+            out.append((side, T_out, finish))
+        return out
 
     def _join(self, part: str, parent: str) -> tuple[bool, str]:
         """While the fingers still hold it: form the joint (a fixed constraint to the parent at
@@ -138,7 +236,10 @@ class Assembly(Motions):
         return s.ref_id, position_error_m(T_root_part, s.matrix()), slot_rotation_error_deg(T_root_part, s)
 
     # ------------------------------------------------------------------ the whole plan
-    def run(self) -> RunResult:
+    def run(self, stop_early: bool = False) -> RunResult:
+        """Every step in order, then the settled cell measured; ``stop_early``: stop at the
+        first step that fails (not placed, not joined, or it knocked a part), as a trial of an
+        order does (see :mod:`skills.placement.trials`)."""
         self._taken: set[str] = set()
         # every part but the root, from start to end: waiting on the table or in a rack, or
         # already placed; not the one being placed, nor one already reported (knocked, fallen)
@@ -167,6 +268,10 @@ class Assembly(Motions):
                 watched.remove(k.part)  # reported once
             if result.fallen or not result.joined:
                 watched = [n for n in watched if n != c.child]  # reported as fallen; it may still roll
+                if stop_early:
+                    break
+            if stop_early and self.result.knocked:
+                break
         self.cell.hold(SETTLE_S)
         # measure every placed part against the slot it took (or the nearest one)
         taken_by = {r.part: r.slot for r in self.result.parts}

@@ -42,6 +42,13 @@ SIDE_GRASP_FROM_END_M = 0.10
 SIDE_GRASP_DEPTH_M = 0.045
 #: The ray that finds the back's edge starts this far outside its box [m].
 RAY_START_M = 0.05
+#: After the joint the open fingers back off along the tool axis by the first of these that
+#: plans [m] (the TCP is TOP_GRASP_DEPTH_M / SIDE_GRASP_DEPTH_M inside the part's edge).
+RETREAT_M = (0.12, 0.09, 0.07)
+#: Inserting, the child stops where it lies no deeper in its parent than at its slot plus this [m]
+#: (a real part meets its seat; it cannot be pushed through), moving back at most SEAT_MAX_M [m].
+SEAT_DEPTH_M = 0.001
+SEAT_MAX_M = 0.015
 #: Horizontal clearance of a carried part from its parent's outline before it moves in [m].
 CLEARANCE_M = 0.03
 #: Sim time to settle after each release and at the end [s].

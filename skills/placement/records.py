@@ -19,6 +19,7 @@ class PartResult:
     fallen: bool
     goal_rotation_deg: float = 0.0
     note: str = ""
+    stopped_short_mm: float = 0.0  #: how far before the plan's pose the insert met the parent (seating)
 
     def record(self) -> dict[str, Any]:
         def num(x: float) -> float | None:
@@ -27,7 +28,8 @@ class PartResult:
         return {"record": "part", "part": self.part, "slot": self.slot, "joined": self.joined,
                 "position_error_mm": num(self.position_error_mm),
                 "orientation_error_deg": num(self.orientation_error_deg), "fallen": self.fallen,
-                "goal_rotation_deg": round(self.goal_rotation_deg, 1), "note": self.note}
+                "goal_rotation_deg": round(self.goal_rotation_deg, 1),
+                "stopped_short_mm": round(self.stopped_short_mm, 1), "note": self.note}
 
 
 @dataclass
@@ -41,6 +43,7 @@ class RunResult:
     watched: list[str] = field(default_factory=list)  #: every part in the cell but the root
     knocked: list[dict[str, Any]] = field(default_factory=list)  #: waiting parts a step moved (watch.Knocked)
     penetrating: list[dict[str, Any]] = field(default_factory=list)  #: parts inside each other at the end
+    orders_tried: list[dict[str, Any]] = field(default_factory=list)  #: other orders tried, none assembled (trials)
 
     @property
     def fallen(self) -> list[str]:
