@@ -61,20 +61,23 @@ def test_penetration_is_measured_between_parts_even_when_they_do_not_collide():
         p.disconnect()
 
 
-def test_a_left_out_part_waits_in_the_cell_and_the_run_exits_1(tmp_path):
+def test_a_left_out_part_waits_in_the_cell_a_deep_leg_is_seated_and_the_run_exits_1(tmp_path):
     def cobot(*args: str) -> subprocess.CompletedProcess[str]:
         return subprocess.run([sys.executable, "-m", "trees.cli", *args], cwd=REPO, capture_output=True, text=True,
                               timeout=300)
 
     plan = tmp_path / "stool.yaml"
     assert cobot("plan", "transfer", "recipes/chair.yaml", "--to", "stool", "--out", str(plan)).returncode == 0
-    for leg, xyz in (("/stool/leg1", ("0", "0", "0.09")), ("/stool/leg2", ("-0.078", "0", "-0.045"))):
+    # leg1 8 mm into the seat (within the 15 mm tolerance): the insert stops where it meets the seat
+    for leg, xyz in (("/stool/leg1", ("0", "0.008", "0.09")), ("/stool/leg2", ("-0.078", "0", "-0.045"))):
         assert cobot("plan", "edit", str(plan), "adjust", leg, "--position", *xyz).returncode == 0
     assert cobot("plan", "edit", str(plan), "delete", "/stool/leg3").returncode == 0
     done = cobot("run", str(plan), "--seed", "0", "--out", str(tmp_path / "run"))
     records = [json.loads(line) for line in (tmp_path / "run" / "run.jsonl").read_text().splitlines()]
     parts = [r for r in records if r["record"] == "part"]
     assert [p["part"] for p in parts] == ["/stool/leg1", "/stool/leg2"] and not any(p["fallen"] for p in parts)
+    assert 6.0 <= parts[0]["stopped_short_mm"] <= 8.0 and parts[0]["position_error_mm"] < 2.0  # tilted as carried
+    assert parts[1]["stopped_short_mm"] < 1.0  # at its slot, only its tilted corner met the seat
     assert records[-1]["knocked"] == [] and records[-1]["penetrating"] == []
     assert records[-1]["watched"] == ["/stool/leg1", "/stool/leg2", "/stool/leg3"]  # the left-out leg too
     assert done.returncode == 1
