@@ -63,6 +63,9 @@ LINE_POINTS = 5
 NEAR_XY = (0.30, 0.0)
 #: ... or one beside the fixture, on the side of the parts' row, this far from its centre [m].
 BESIDE_M = 0.40
+#: A transfer rises this much above the higher of its ends (the first that plans) [m]: the last
+#: for leaving the legs placed (the chair's stand 0.35 m above the seating's joined face).
+TRANSFER_LIFTS_M = (0.0, 0.15, 0.30)
 #: Height of the TCP for moves between the fixture and the table [m].
 SAFE_HEIGHT_M = 0.55
 #: Margins of the planning scene's obstacle boxes and of the carried part's box [m].

@@ -29,6 +29,7 @@ from skills.placement.geometry import (
     SIDE_GRASP_DEPTH_M,
     SIDE_GRASP_FROM_END_M,
     TOP_GRASP_DEPTH_M,
+    TRANSFER_LIFTS_M,
     Move,
     PlacementError,
     _corners,
@@ -140,7 +141,7 @@ class Motions(Layout):
         T_now = np.asarray(self.cell.T_world_base @ self.cell.kin.fk(q0))
         finish = finish or []
         options: list[list[tuple[str, F64]]] = []
-        for extra in (0.0, 0.15):
+        for extra in TRANSFER_LIFTS_M:
             z = max(T_now[2, 3], T_target[2, 3], SAFE_HEIGHT_M if extra else 0.0) + extra
             up, over = T_now.copy(), T_target.copy()
             up[2, 3] = over[2, 3] = z
