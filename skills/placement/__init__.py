@@ -25,7 +25,9 @@ motion plans, verifies and is collision-free in the planning scene wins.
 The joint.  Convex hulls cannot model pegs and holes, so a child does not collide with its
 parent; when the child is at its slot and still held, the joint forms (a fixed constraint to
 the parent at the pose where the child *is*) only if the child is within the tolerance of a
-reference slot for its type, as the study's simulator decided whether a part fell.  A child beyond it is left to
+reference slot for its type, as the study's simulator decided whether a part fell.  The
+insert ends where the child meets its parent (no deeper than at its slot plus
+:data:`~skills.placement.geometry.SEAT_DEPTH_M`), not inside it.  A child beyond it is left to
 gravity and falls.  After the last step the cell settles for :data:`SETTLE_S` and every
 child's pose is measured in the seating's frame: position error [mm] against the slot it took
 (or the nearest of its type) and the full rotation error [deg], less only the turns its slot's
@@ -42,7 +44,8 @@ knocked and penetrating parts); exit code 0 when the plan is the whole product a
 fell, was knocked or penetrates another, 1 otherwise, 2 on bad input.
 
 Modules: ``geometry`` (constants, helpers), ``records``, ``scene`` (the planning scene),
-``layout`` (the cell laid out), ``motions``, ``assembly`` (steps, the run), ``watch``.
+``layout`` (the cell laid out), ``motions``, ``assembly`` (steps, the run), ``watch``,
+``trials`` (other step orders tried in scratch cells when a step fails).
 """
 
 from __future__ import annotations
