@@ -105,9 +105,9 @@ class Assembly(Motions):
         parent there than at its nearest slot (turned by ``angle`` about its free axis) plus
         SEAT_DEPTH_M, the pose moved back (a leg along its own y, away from the parent; a
         hanging child sideways out along its insert, else along its own y) until it meets the
-        parent as at its slot; at most SEAT_MAX_M [m], else the plan's pose (the penetration check judges it).  The depths are
-        queries in the cell with the bodies put back (its saved state restored, nothing
-        stepped).  Returns ``(T_world_part, how far back [m])``."""
+        parent as at its slot; at most SEAT_MAX_M [m], else the plan's pose (the penetration
+        check judges it).  The depths are queries in the cell with the bodies put back (its
+        saved state restored, nothing stepped).  Returns ``(T_world_part, how far back [m])``."""
         body, parent = self.ids[c.child], self.ids[c.parent]
         T_parent = self.T_world_root if c.parent == self.plan.root else self.T_world(c.parent)
         kind = self.plan.part_type(c.child)
