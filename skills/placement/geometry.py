@@ -42,6 +42,13 @@ SIDE_GRASP_FROM_END_M = 0.10
 SIDE_GRASP_DEPTH_M = 0.045
 #: The ray that finds the back's edge starts this far outside its box [m].
 RAY_START_M = 0.05
+#: After the joint the open fingers back off along the tool axis by the first of these that
+#: plans [m] (the TCP is TOP_GRASP_DEPTH_M / SIDE_GRASP_DEPTH_M inside the part's edge).
+RETREAT_M = (0.12, 0.09, 0.07)
+#: Inserting, the child stops where it lies no deeper in its parent than at its slot plus this [m]
+#: (a real part meets its seat; it cannot be pushed through), moving back at most SEAT_MAX_M [m].
+SEAT_DEPTH_M = 0.001
+SEAT_MAX_M = 0.015
 #: Horizontal clearance of a carried part from its parent's outline before it moves in [m].
 CLEARANCE_M = 0.03
 #: Sim time to settle after each release and at the end [s].
@@ -56,6 +63,9 @@ LINE_POINTS = 5
 NEAR_XY = (0.30, 0.0)
 #: ... or one beside the fixture, on the side of the parts' row, this far from its centre [m].
 BESIDE_M = 0.40
+#: A transfer rises this much above the higher of its ends (the first that plans) [m]: the last
+#: for leaving the legs placed (the chair's stand 0.35 m above the seating's joined face).
+TRANSFER_LIFTS_M = (0.0, 0.15, 0.30)
 #: Height of the TCP for moves between the fixture and the table [m].
 SAFE_HEIGHT_M = 0.55
 #: Margins of the planning scene's obstacle boxes and of the carried part's box [m].
