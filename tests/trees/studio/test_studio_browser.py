@@ -111,6 +111,20 @@ class Page:
                 time.sleep(0.2)
         raise AssertionError(f"the button {label!r} kept being replaced or could not be clicked")
 
+    def click_until(self, label: str | re.Pattern[str], shown: str | re.Pattern[str],
+                    retry_s: float = 15.0) -> str:
+        """Click the button, and again if the page does not show ``shown`` within ``retry_s``:
+        a button the page was replacing as it was clicked (a list rebuilt after an edit) takes
+        the click without effect, and a person would click again."""
+        deadline = time.monotonic() + WAIT_S
+        while True:
+            self.click(label)
+            try:
+                return self.wait_for(shown, timeout=min(retry_s, max(deadline - time.monotonic(), 0.0)))
+            except AssertionError:
+                if time.monotonic() > deadline:
+                    raise
+
     def pick(self, description: str) -> None:
         """Click the proposal whose button reads ``N. description``."""
         self.click(re.compile(r"\d+\. " + re.escape(description)))

@@ -74,29 +74,26 @@ def test_a_plan_corrected_in_the_browser_gives_the_command_lines_files(
     page.wait_for("5 steps, root /chair/seating")
     page.dismiss_notices()
 
-    page.click(re.compile(r"1\. /chair/leg1 on /chair/seating \(turns about y\)"))
-    page.wait_for("Step 1: /chair/leg1 on /chair/seating")
+    page.click_until(re.compile(r"1\. /chair/leg1 on /chair/seating \(turns about y\)"),
+                     "Step 1: /chair/leg1 on /chair/seating")
     _type(browser, "Position [m]", "0.12", "Set the pose: " + LEG1_ADJUST)
     page.click("Set the pose")
     page.wait_for(LEG1_ADJUST)
 
-    page.click(re.compile(r"\d\. /chair/leg2 on .*"))
-    page.wait_for(re.compile(r"Step \d: /chair/leg2 on"))
+    page.click_until(re.compile(r"\d\. /chair/leg2 on .*"), re.compile(r"Step \d: /chair/leg2 on"))
     _type(browser, "Free rotation [rad]", "0 0 0 0 -1.5 1.5",
           "Set the degrees of freedom: dof /chair/leg2 --rotation 0 0 0 0 -1.5 1.5")
     page.click("Set the degrees of freedom")
     page.wait_for("dof /chair/leg2 --rotation 0 0 0 0 -1.5 1.5")
     browser.save_screenshot(str(shots / "studio-plan.png"))
 
-    page.click(re.compile(r"5\. /chair/back on .*"))
-    page.wait_for("Step 5: /chair/back on")
+    page.click_until(re.compile(r"5\. /chair/back on .*"), "Step 5: /chair/back on")
     _type(browser, "Move to step", "1", "Move the step: reorder /chair/back 0")
     page.click("Move the step")
     page.wait_for("reorder /chair/back 0")
     page.wait_for(re.compile(r"1\. /chair/back on /chair/seating \(rigid\)"))
 
-    page.click(re.compile(r"\d\. /chair/leg4 on .*"))
-    page.wait_for(re.compile(r"Step \d: /chair/leg4 on"))
+    page.click_until(re.compile(r"\d\. /chair/leg4 on .*"), re.compile(r"Step \d: /chair/leg4 on"))
     page.click("Delete the constraint")
     page.wait_for("delete /chair/leg4")
     page.wait_for("no constraint: /chair/leg4")
