@@ -18,8 +18,23 @@ executor a speed scale in [0, 1].  For every body part ``i`` at distance ``d_i``
 - **PFL**: ``v_pfl,i`` from the body-region limits file, ``F / sqrt(mu k)`` with the robot's
   effective mass ``M/2 + payload``, the quasi-static force where the part could be clamped and
   the transient one elsewhere (:mod:`skills.safety.pfl`); 0 for head and neck (keep out);
-- the **allowed speed** of the part is ``max(v_ssm(d_i), v_pfl,i)`` (SSM alone for keep-out
-  parts); it applies to the robot point nearest the part.  The scale is the least over the parts
+- **clamping**: where the part could be clamped, also ``v_clamp,i``, the largest speed from
+  which the robot point stops before it compresses the part beyond ``F_qs / k`` (quasi-static
+  limit over the region's spring constant), with the same braking as SSM:
+
+      v t + v^2 / (2 a) <= max(d_i, 0) + F_qs / k - x_i,   t = T_r + L + P
+
+  (``x_i``: the compression already driven in, below; 0 out of contact; with ``n`` = 0
+  ``v (t + 1 / rate) <= ...`` as for SSM); a right side <= 0 is a protective stop
+  (:meth:`Ssm.stopping_speed`).  The scale keeps the point within it two
+  periods ahead (``t + 2P``, the root alone: the scale never commands more than ``n``): from
+  one sample to the next the right side falls by the period's travel, and at the first contact
+  by up to one period's more (the whole period counts as compression).  Without it the quasi-static PFL speed (lower arm 0.60 m/s)
+  would let the robot drive on into a clamped part once touching it: ``k x`` passes 160 N at
+  4 mm, within one control period at that speed;
+- the **allowed speed** of the part is ``max(v_ssm(d_i), v_pfl,i)``, capped at ``v_clamp,i``
+  where the part could be clamped (SSM alone for keep-out parts); it applies to the robot
+  point nearest the part.  The scale is the least over the parts
   of ``f allowed_i / n_i`` (``n_i``: the planned speed at scale 1 of the robot geometry near the
   part, ``f`` = :data:`SPEED_PLANNING_FRACTION`), and of the tool speed limit over the tool's
   planned speed.
@@ -35,8 +50,8 @@ Contacts: a part at distance <= 0 is in contact; its normal force is the body mo
 transient ``v_approach sqrt(mu k)``, and where the part could be clamped the larger of that and
 the spring compression ``k x``, with
 ``v_approach`` the robot point's speed into the body and ``x`` the compression the robot has
-driven into it since the contact began (the integral of ``v_approach`` over the contact's
-periods): the force the robot exerts.  The person is kinematic, so the physics engine does not
+driven into it since the contact began (``v_approach`` integrated by trapezoids over the
+contact's periods, the whole period in which it began included): the force the robot exerts.  The person is kinematic, so the physics engine does not
 measure it; a person closing a hand on a standing robot (a handover) is a contact without force.  A contact above the region's limit
 (quasi-static where clamped, transient elsewhere), any contact with a keep-out region, and any
 sample where a robot point moves faster than its part's allowed speed, is a violation.
@@ -68,6 +83,12 @@ RESUME_HOLD_S = 0.5
 #: position controller's settling at the end of a move (measured: up to about 2 mm/s), a
 #: tenth of UR's 50 mm/s tool-speed safety tolerance (REFERENCE.md).
 STANDSTILL_POINT_SPEED = 0.005
+#: The scale keeps a robot point within the clamping bound this many control periods ahead:
+#: from one sample to the next the bound's room falls by the period's travel, and at the first
+#: contact by up to one period's more (the whole period counts as compression).  With the
+#: bound of the sample itself the point ran up to 10 % above it while it tightened (by up to
+#: P / t = 11 % a period near a clamped part, more than the 4 % of the planning fraction).
+CLAMP_SCALE_AHEAD_PERIODS = 2
 
 
 def human_speed(p: SsmParameters, distance: float) -> float:
@@ -120,6 +141,29 @@ class Ssm:
             return near, p.human_speed_near
         far = total(p.human_speed_far)
         return max(far, p.human_speed_switch), p.human_speed_far
+
+    def stopping_speed(self, room: float, n: float, ahead_s: float = 0.0, commanded: bool = False) -> float:
+        """The largest speed [m/s] from which a robot point whose planned speed at scale 1 is
+        ``n`` [m/s] stops within ``room`` [m] (0 when ``room`` <= 0): the robot's own terms of
+        the protective distance, ``v t + v^2 / (2 a) <= room`` with ``t = T_r + L + P`` and
+        ``a = scale_rate n``, the root ``v*``.  The clamping bound of the module doc.
+
+        Where ``v*`` exceeds ``n``, a point faster than ``n`` is tracking above a command that
+        is at most ``n`` and so stops within ``room``; such a point is also bounded by the time
+        scale's full braking time, ``v (t + 1 / scale_rate) <= room`` (SSM's bound beyond the
+        planned speed, :meth:`speed`): the larger of the two holds (with ``n`` = 0 the latter).
+        ``commanded``: the speed the scale may command (never more than ``n``): ``v*`` alone.
+        ``ahead_s`` [s]: that much more travel at ``v`` before the braking begins."""
+        if not room > 0.0:
+            return 0.0
+        t = self.params.reaction_time + self.latency + self.control_period + ahead_s
+        full = room / (t + 1.0 / self.scale_rate)
+        if not n > 0.0:
+            return full
+        a = self.scale_rate * n
+        # the positive root of v^2 / (2a) + t v - room = 0, written without cancellation
+        v = 2.0 * room / (t + math.sqrt(t * t + 2.0 * room / a))
+        return v if v <= n or commanded else max(v, full)
 
     def speed(self, distance: float, n: float) -> float:
         """The largest speed [m/s] whose protective distance fits in ``distance`` [m] (0: none)."""
@@ -182,6 +226,10 @@ class RegionVerdict:
     allowed_speed: float
     ssm_speed: float
     pfl_speed: float
+    #: ``v_clamp`` [m/s] where the part could be clamped (None elsewhere), from the compression
+    #: ``compression_m`` [m] the robot has driven into it (0 out of contact).
+    clamp_speed: float | None
+    compression_m: float
     speed_ratio: float
     contact_force_n: float | None
     contact_force_ratio: float | None
@@ -223,6 +271,8 @@ class WholeBodyMonitor:
         #: Keep-out parts under a protective stop, with the time it began [s].
         self._stopped: dict[str, float] = {}
         self._compression: dict[str, float] = {}
+        #: Each part's approach speed [m/s] at the last sample (>= 0), for the compression.
+        self._approach: dict[str, float] = {}
         self._traj = TrajectorySafety()
         #: For the executor's report: the last whole-body separation [m] and whether a person
         #: was near enough to slow the robot.
@@ -282,12 +332,38 @@ class WholeBodyMonitor:
             return "a negative mass or speed"
         return None
 
-    def allowed(self, r: RegionProximity, robot_mass: float) -> tuple[float, float, float]:
-        """``(allowed, v_ssm, v_pfl)`` [m/s] for one body part."""
+    def allowed(self, r: RegionProximity, robot_mass: float,
+                compression_m: float = 0.0) -> tuple[float, float, float]:
+        """``(allowed, v_ssm, v_pfl)`` [m/s] for one body part, ``compression_m`` [m] the
+        compression the robot has driven into it (see :meth:`clamp_speed`)."""
         lim = self.limits[r.region]
         v_ssm = self.ssm.speed(r.distance, r.scaling_speed)
         v_pfl = 0.0 if lim.keep_out else lim.max_speed(robot_mass, r.clamped)
-        return max(v_ssm, v_pfl), v_ssm, v_pfl
+        v_clamp = self.clamp_speed(r, compression_m)
+        allowed = max(v_ssm, v_pfl)
+        return (allowed if v_clamp is None else min(allowed, v_clamp)), v_ssm, v_pfl
+
+    def scale_speed(self, r: RegionProximity, robot_mass: float, compression_m: float = 0.0) -> float:
+        """The speed [m/s] the scale is computed from for one body part (``f`` x it over the
+        planned speed ``n``; before a keep-out part's hold): the allowed speed, where the part
+        could be clamped with the clamping bound two periods ahead in place of the sample's own
+        (module doc)."""
+        allowed, v_ssm, v_pfl = self.allowed(r, robot_mass, compression_m)
+        ahead = self.clamp_speed(r, compression_m, CLAMP_SCALE_AHEAD_PERIODS * self.control_period,
+                                 commanded=True)
+        return allowed if ahead is None else min(max(v_ssm, v_pfl), ahead)
+
+    def clamp_speed(self, r: RegionProximity, compression_m: float = 0.0, ahead_s: float = 0.0,
+                    commanded: bool = False) -> float | None:
+        """``v_clamp`` [m/s] of a part that could be clamped (None for one that cannot, or a
+        keep-out part): the robot point stops within the separation plus what is left of the
+        allowed compression, ``max(d, 0) + F_qs / k - x`` (module doc; ``ahead_s`` and
+        ``commanded`` as in :meth:`Ssm.stopping_speed`)."""
+        lim = self.limits[r.region]
+        if not r.clamped or lim.keep_out:
+            return None
+        room = max(r.distance, 0.0) + lim.allowed_compression_m - max(compression_m, 0.0)
+        return self.ssm.stopping_speed(room, r.scaling_speed, ahead_s, commanded)
 
     def _decide(self, prox: Proximity) -> tuple[float, str, list[RegionVerdict]]:
         f = SPEED_PLANNING_FRACTION
@@ -297,8 +373,18 @@ class WholeBodyMonitor:
         slowed_by_ssm = False
         verdicts: list[RegionVerdict] = []
         per_part: list[tuple[RegionProximity, float, float, float]] = []
+        # the compression driven into each part in contact: the approach speed integrated over
+        # the contact's periods (trapezoids), the whole period in which the contact began included
+        for r in prox.regions:
+            v = max(r.approach_speed, 0.0)
+            if r.distance > 0.0:
+                self._compression.pop(r.part, None)
+            else:
+                before = self._approach.get(r.part, v)
+                self._compression[r.part] = self._compression.get(r.part, 0.0) + 0.5 * (before + v) * self.control_period
+            self._approach[r.part] = v
         for r in sorted(prox.regions, key=lambda r: r.part):
-            allowed, v_ssm, v_pfl = self.allowed(r, m_r)
+            allowed, v_ssm, v_pfl = self.allowed(r, m_r, self._compression.get(r.part, 0.0))
             lim = self.limits[r.region]
             # A protective stop for a keep-out part holds until it is clearly away again.
             if lim.keep_out:
@@ -311,29 +397,28 @@ class WholeBodyMonitor:
                         allowed = v_ssm = 0.0
                     else:
                         del self._stopped[r.part]
-            s = 1.0 if r.scaling_speed <= 0 else f * allowed / r.scaling_speed
+            # the scale keeps the point within the clamping bound of the next sample too
+            steer = allowed if lim.keep_out else self.scale_speed(r, m_r, self._compression.get(r.part, 0.0))
+            s = 1.0 if r.scaling_speed <= 0 else f * steer / r.scaling_speed
             if s < scale:
                 scale = s
                 slowed_by_ssm = v_ssm >= v_pfl
             per_part.append((r, allowed, v_ssm, v_pfl))
         scale = max(0.0, min(1.0, scale))
         pfl = False
-        for r in prox.regions:
-            if r.distance > 0.0:
-                self._compression.pop(r.part, None)
         for r, allowed, v_ssm, v_pfl in per_part:
             lim = self.limits[r.region]
             ratio = 0.0 if r.speed <= STANDSTILL_POINT_SPEED else (math.inf if allowed <= 0 else r.speed / allowed)
             force = ratio_f = None
+            x = self._compression.get(r.part, 0.0)
             if r.distance <= 0.0:
-                x = self._compression.get(r.part, 0.0) + max(r.approach_speed, 0.0) * self.control_period
-                self._compression[r.part] = x
                 force = lim.contact_force(r.approach_speed, m_r, x if r.clamped else 0.0)
                 f_max = lim.force_limit(r.clamped)
                 ratio_f = math.inf if f_max <= 0 else force / f_max
             if not lim.keep_out and v_ssm < scale * r.nominal_speed and v_pfl > v_ssm:
                 pfl = True
-            verdicts.append(RegionVerdict(r.part, allowed, v_ssm, v_pfl, ratio, force, ratio_f))
+            verdicts.append(RegionVerdict(r.part, allowed, v_ssm, v_pfl, self.clamp_speed(r, x), x,
+                                          ratio, force, ratio_f))
         if scale <= 0.0:
             mode = "stopped"
         elif pfl:
@@ -373,4 +458,4 @@ class WholeBodyMonitor:
         tr.violations += int(violation)
 
 
-__all__ = ["MODES", "RegionVerdict", "Ssm", "TrajectorySafety", "WholeBodyMonitor"]
+__all__ = ["CLAMP_SCALE_AHEAD_PERIODS", "MODES", "RegionVerdict", "Ssm", "TrajectorySafety", "WholeBodyMonitor"]

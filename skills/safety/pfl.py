@@ -10,7 +10,10 @@ permissible relative speed for a force limit ``F_max`` is therefore
 
 with ``F_max`` the transient limit (``transient_factor`` x the quasi-static one) where the region
 is free to move away, and the quasi-static limit itself where it can be clamped (pinched
-between the robot or its part and the table, a fixture or another part).  Head and neck are
+between the robot or its part and the table, a fixture or another part).  A clamped region
+must also never be compressed beyond ``F_qs / k`` (:attr:`BodyRegionLimit.allowed_compression_m`):
+the monitor bounds the robot's speed so that it can stop within that
+(:meth:`skills.safety.monitor.Ssm.stopping_speed`).  Head and neck are
 ``keep_out``: no contact at all (speed 0 near them is left to SSM's protective stop).
 
 The robot's effective mass is the standard's simple model ``m_R = M/2 + m_payload`` with
@@ -65,6 +68,15 @@ class BodyRegionLimit:
         if self.keep_out or self.f_quasi_static_n is None or self.transient_factor is None:
             return 0.0
         return self.f_quasi_static_n if clamped else self.f_quasi_static_n * self.transient_factor
+
+    @property
+    def allowed_compression_m(self) -> float:
+        """The compression [m] at which a clamped region's spring force ``k x`` reaches the
+        quasi-static limit, ``F_qs / k`` (lower arm: 160 N / 40 N/mm = 4 mm); 0 for a keep-out
+        region."""
+        if self.keep_out or self.f_quasi_static_n is None or self.k_n_per_mm is None:
+            return 0.0
+        return self.f_quasi_static_n / (self.k_n_per_mm * 1000.0)
 
     def reduced_mass(self, robot_mass_kg: float) -> float:
         """``mu = (1/m_H + 1/m_R)^-1`` [kg]."""

@@ -16,7 +16,7 @@ import numpy as np
 
 from skills.cell.cell import TCP_LINK
 from skills.human.body import BodyPart
-from skills.safety.monitor import RegionVerdict, WholeBodyMonitor
+from skills.safety.monitor import CLAMP_SCALE_AHEAD_PERIODS, RegionVerdict, WholeBodyMonitor
 from skills.safety.pfl import BODY_REGIONS_FILE, effective_robot_mass
 from skills.safety.proximity import Proximity
 from skills.safety.separation import SPEED_PLANNING_FRACTION
@@ -24,6 +24,10 @@ from skills.safety.separation import SPEED_PLANNING_FRACTION
 
 def _r(x: float) -> float:
     return float(round(float(x), 6))
+
+
+def _opt(x: float | None) -> float | None:
+    return None if x is None else _r(x)
 
 
 def _v(xs: Any) -> list[float]:
@@ -66,6 +70,7 @@ class AuditRecorder:
                 "human_uncertainty_m": p.human_uncertainty, "robot_uncertainty_m": p.robot_uncertainty,
                 "tool_speed_limit_m_s": p.tool_speed_limit, "planning_fraction": SPEED_PLANNING_FRACTION,
                 "moving_mass_kg": _r(effective_robot_mass(0.0) * 2.0),
+                "clamp_scale_ahead_s": _r(CLAMP_SCALE_AHEAD_PERIODS * ssm.control_period),
             },
             "limits_file": BODY_REGIONS_FILE.read_text(encoding="utf-8"),
             "robot_capsules": [{"link": c.name, "a": _v(c.a), "b": _v(c.b), "radius": _r(c.radius)}
@@ -104,6 +109,8 @@ class AuditRecorder:
                 "nominal_speed": _r(r.scaling_speed), "speed": _r(r.speed), "clamped": r.clamped,
                 "allowed_speed": _r(by_part[r.part].allowed_speed),
                 "ssm_speed": _r(by_part[r.part].ssm_speed), "pfl_speed": _r(by_part[r.part].pfl_speed),
+                "approach_speed": _r(r.approach_speed), "compression_m": _r(by_part[r.part].compression_m),
+                "clamp_speed": _opt(by_part[r.part].clamp_speed),
             } for r in prox.regions]
         self.sink(record)
 

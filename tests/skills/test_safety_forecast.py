@@ -166,7 +166,7 @@ def test_along_a_capped_move_the_monitor_keeps_scale_1_near_every_force_limited_
             m_r = effective_robot_mass(prox.payload_kg)
             for r in prox.regions:
                 if not w.monitor.limits[r.region].keep_out and r.scaling_speed > 0.0:
-                    worst = min(worst, F * w.monitor.allowed(r, m_r)[0] / r.scaling_speed)
+                    worst = min(worst, F * w.monitor.scale_speed(r, m_r) / r.scaling_speed)
         assert worst >= 1.0
     finally:
         w.close()

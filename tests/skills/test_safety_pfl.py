@@ -137,15 +137,19 @@ def _monitor(measure):
 
 @pytest.mark.parametrize("nominal", [0.2, 0.5, 1.0, 1.5])
 def test_pfl_cap_at_several_nominal_speeds(nominal):
-    # A hand 5 cm from the robot (well within S_p), clamped near the table: the scale keeps the
-    # robot point at 96 % of the quasi-static hand speed; the head far away.
+    # A hand 30 cm from the robot (well within S_p), clamped near the table: the scale keeps the
+    # robot point at 96 % of the quasi-static hand speed; the head far away.  (Nearer, the robot
+    # point must also be able to stop before it compresses the hand beyond F / k:
+    # tests/skills/test_safety_clamping.py; at 30 cm that does not lower the scale.)
     m_r = effective_robot_mass(1.0)
     v_pfl = LIMITS["hand"].max_speed(m_r, clamped=True)
-    mon = _monitor(lambda t, s: _prox(t, _region(d=0.05, n=nominal, clamped=True),
-                                      _region("head", "head", d=2.0, n=nominal), tool=0.1))
+    hand = _region(d=0.30, n=nominal, clamped=True)
+    mon = _monitor(lambda t, s: _prox(t, hand, _region("head", "head", d=2.0, n=nominal), tool=0.1))
+    clamp = mon.clamp_speed(hand, 0.0, 2 * 0.008, commanded=True)
+    assert min(1.0, 0.96 * clamp / nominal) >= min(1.0, 0.96 * v_pfl / nominal)
     scale = mon(0.0, None)
     assert scale == pytest.approx(min(1.0, 0.96 * v_pfl / nominal))
-    assert mon.mode == ("pfl" if nominal * scale > mon.ssm.speed(0.05, nominal) else "free")
+    assert mon.mode == ("pfl" if nominal * scale > mon.ssm.speed(0.30, nominal) else "free")
 
 
 def test_head_near_stops_and_resumes_with_hysteresis():

@@ -62,6 +62,43 @@ def _pfl(limits: dict, region: str, m_r: float, clamped: bool) -> float:
     return f / math.sqrt(mu * float(row["k_n_per_mm"]) * 1000.0)
 
 
+def _clamp(limits: dict, region: str, d: float, x: float, n: float, c: dict) -> float:
+    """The largest v from which a robot point stops before it compresses a clamped part beyond
+    F_qs / k: the root v* of v t + v^2 / (2 a) = max(d, 0) + F_qs / k - x, t = T_r + L + P,
+    a = rate * n; where v* > n the larger of v* and the bound with the full braking time,
+    v (t + 1/rate) <= ... (that bound alone for n = 0); 0 where the right side is <= 0."""
+    row = limits[region]
+    room = max(d, 0.0) + float(row["f_quasi_static_n"]) / (float(row["k_n_per_mm"]) * 1000.0) - x
+    if room <= 0:
+        return 0.0
+    t = c["reaction_time_s"] + c["braking_latency_s"] + c["control_period_s"]
+    full = room / (t + 1.0 / c["scale_rate_per_s"])
+    if n <= 0:
+        return full
+    a = c["scale_rate_per_s"] * n
+    v = a * (-t + math.sqrt(t * t + 2.0 * room / a))
+    return v if v <= n else max(v, full)
+
+
+def _compressions(records: list, period: float):
+    """Replays the compression of every body part over the records: 0 out of contact, else the
+    approach speed (>= 0) integrated by trapezoids from the sample before the contact on.
+    Yields (index, record, {part: compression})."""
+    x: dict = {}
+    last: dict = {}
+    for i, rec in enumerate(records):
+        if rec["fault"] is not None:
+            continue
+        for near in rec["nearest"]:
+            v = max(near["approach_speed"], 0.0)
+            if near["distance"] > 0:
+                x.pop(near["part"], None)
+            else:
+                x[near["part"]] = x.get(near["part"], 0.0) + 0.5 * (last.get(near["part"], v) + v) * period
+            last[near["part"]] = v
+        yield i, rec, dict(x)
+
+
 def _sub(u: list, v: list) -> list:
     return [u[i] - v[i] for i in range(3)]
 
@@ -160,8 +197,27 @@ def test_an_auditor_recomputes_distances_and_allowed_speeds(tmp_path):
         names = {pybullet.getJointInfo(robot, j, physicsClientId=cid)[12].decode(): j
                  for j in range(pybullet.getNumJoints(robot, physicsClientId=cid))}
         capsules = header["robot_capsules"]
+        # the compression of every part and the clamping bound, at every sample
+        clamped = 0
+        distances = set(range(0, len(records), 100))  # (the distances too, at every 100th)
+        sampled = set(distances)
+        for i, rec, x in _compressions(records, c["control_period_s"]):
+            for near in rec["nearest"]:
+                assert near["compression_m"] == pytest.approx(x.get(near["part"], 0.0), abs=2e-6), near
+                if not near["clamped"] or limits[near["region"]]["contact"] != "pfl":
+                    assert near["clamp_speed"] is None, near
+                    continue
+                clamped += 1
+                v_clamp = _clamp(limits, near["region"], near["distance"], x.get(near["part"], 0.0),
+                                 near["nominal_speed"], c)
+                assert near["clamp_speed"] == pytest.approx(v_clamp, abs=2e-5), near
+                assert near["allowed_speed"] <= v_clamp + 2e-5, near
+                if clamped % 25 == 1:  # the whole allowed speed below, on a share of them
+                    sampled.add(i)
+        assert clamped > 0  # the heater's hands at the fixture can be pinched
         checked = 0
-        for rec in records[::100]:
+        for idx in sorted(sampled):
+            rec = records[idx]
             if rec["fault"] is not None:
                 continue
             for j, q in zip(arm + fingers, rec["q"] + rec["finger_q"], strict=True):
@@ -175,10 +231,12 @@ def test_an_auditor_recomputes_distances_and_allowed_speeds(tmp_path):
                 v_pfl = _pfl(limits, near["region"], m_r, near["clamped"])
                 assert near["ssm_speed"] == pytest.approx(v_ssm, abs=2e-5)
                 assert near["pfl_speed"] == pytest.approx(v_pfl, abs=2e-5)
+                v_clamp = near["clamp_speed"]  # (recomputed above)
+                allowed = max(v_ssm, v_pfl) if v_clamp is None else min(max(v_ssm, v_pfl), v_clamp)
                 if near["allowed_speed"] > 0:  # (0 also after a keep-out stop's hysteresis)
-                    assert near["allowed_speed"] == pytest.approx(max(v_ssm, v_pfl), abs=2e-5)
+                    assert near["allowed_speed"] == pytest.approx(allowed, abs=2e-5)
                 # the distance from the URDF's link frames, the robot's capsules and the part's
-                if near["distance"] >= 1.5:
+                if near["distance"] >= 1.5 or idx not in distances:
                     continue
                 robot_caps = [(_apply(_link_pose(robot, names[k["link"]], cid), k)) for k in capsules]
                 robot_caps += [_apply((part["position"], part["orientation"]), part["capsule"])
@@ -192,6 +250,6 @@ def test_an_auditor_recomputes_distances_and_allowed_speeds(tmp_path):
                 pybullet.removeBody(body, physicsClientId=cid)
                 assert d <= min(p[8] for p in pts) + 1e-4, near
                 checked += 1
-        assert checked > 20
+        assert checked > 20 and len(sampled) > len(distances)
     finally:
         pybullet.disconnect(cid)

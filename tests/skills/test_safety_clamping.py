@@ -1,0 +1,186 @@
+"""The clamping bound of the whole-body monitor: a robot point near a part that could be clamped
+may go only as fast as it can stop within the separation plus the part's allowed compression
+``F_qs / k``, ``v t + v^2 / (2a) <= max(d, 0) + F_qs / k - x``.  Hand-computed values, and a
+robot point driven period by period into a clamped lower arm by the executor's own time scaler
+at the speed the monitor allows, with the monitor's own compression model."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from skills.motion.online import BRAKING_SCALE_JERK_LIMIT, TimeScaler
+from skills.motion.robot import Limits
+from skills.motion.trajectory import Trajectory
+from skills.safety.monitor import WholeBodyMonitor
+from skills.safety.pfl import effective_robot_mass, load_limits
+from skills.safety.proximity import Proximity, RegionProximity
+from skills.safety.separation import SsmParameters
+
+LIMITS = load_limits()
+PARTS = ("head", "right_lower_arm")
+# The cell's braking (skills.simworld.world.CELL_SSM, the monitor's defaults): reaction time two
+# periods, braking latency one period + 2 * 4 / 200 s, the scale falling at 4 /s.
+T_R, L, P, RATE = 0.016, 0.008 + 2 * 4.0 / 200.0, 0.008, 4.0
+T = T_R + L + P  # 0.072 s from the sample to the start of braking
+PAYLOAD = 1.0
+
+
+def _monitor(measure=lambda t, s: None):
+    return WholeBodyMonitor(measure, PARTS, LIMITS, params=SsmParameters(reaction_time=T_R))
+
+
+def _arm(d, n, speed=0.0, approach=0.0, clamped=True):
+    p = np.zeros(3)
+    return RegionProximity("right_lower_arm", "lower_arm", d, "part:base", p, p, n, n, speed, approach, clamped)
+
+
+def _head():
+    p = np.zeros(3)
+    return RegionProximity("head", "head", 2.0, "wrist_3_link", p, p, 0.5, 0.5, 0.0, 0.0, False)
+
+
+def _prox(t, arm):
+    return Proximity(t, (arm, _head()), PAYLOAD, 0.1, 0.0)
+
+
+def _quadratic(room, n, t=T):
+    """The positive root of v^2 / (2a) + t v - room = 0, a = 4 n, by the textbook formula."""
+    a2, b, c = 1.0 / (2.0 * RATE * n), t, -room
+    return (-b + math.sqrt(b * b - 4.0 * a2 * c)) / (2.0 * a2)
+
+
+def test_the_constants_are_the_monitors_braking():
+    mon = _monitor()
+    assert (mon.ssm.latency, mon.ssm.scale_rate, mon.ssm.control_period) == pytest.approx((L, RATE, P))
+    assert LIMITS["lower_arm"].allowed_compression_m == pytest.approx(160.0 / 40000.0)  # 4 mm
+    assert LIMITS["hand"].allowed_compression_m == pytest.approx(140.0 / 75000.0)
+    assert LIMITS["neck"].allowed_compression_m == 0.0
+
+
+@pytest.mark.parametrize(("d", "x", "n"), [(0.02, 0.0, 0.5), (0.01, 0.0, 1.0), (-0.001, 0.002, 0.5)])
+def test_stopping_speed_by_hand(d, x, n):
+    # not in contact (x = 0), and in contact (d < 0 counts as 0, 2 mm driven in: 2 mm left)
+    room = max(d, 0.0) + 0.004 - x
+    v = _quadratic(room, n)
+    assert v < n  # the braking of a point at its planned speed applies
+    assert v * T + v * v / (2 * RATE * n) == pytest.approx(room)
+    mon = _monitor()
+    assert mon.clamp_speed(_arm(d, n), x) == pytest.approx(v, rel=1e-12)
+    assert mon.ssm.stopping_speed(room, n) == pytest.approx(v, rel=1e-12)
+
+
+def test_stopping_speed_beyond_the_planned_speed_and_at_rest():
+    # n = 0.05 m/s: the root (0.085 m/s) is faster than planned; a point measured faster than
+    # n tracks above a command (<= n) that stops in time, so the root holds, and so does the
+    # time scale's full braking bound v (T + 1/4 s) <= room (0.0745 m/s): the larger of them
+    mon = _monitor()
+    room = 0.024
+    root = _quadratic(room, 0.05)
+    assert root > 0.05 and root > room / (T + 0.25)
+    assert mon.ssm.stopping_speed(room, 0.05) == pytest.approx(root)
+    # a point planned nearly at rest: the root (0.0058 m/s) is below the full braking bound
+    assert _quadratic(room, 1e-4) < room / (T + 0.25)
+    assert mon.ssm.stopping_speed(room, 1e-4) == pytest.approx(room / (T + 0.25))
+    assert mon.ssm.stopping_speed(room, 0.0) == pytest.approx(room / (T + 0.25))
+    # what the scale may command (never more than n): the root alone
+    assert mon.ssm.stopping_speed(room, 1e-4, commanded=True) == pytest.approx(_quadratic(room, 1e-4))
+
+
+def test_at_the_limit_a_protective_stop():
+    mon = _monitor()
+    assert mon.clamp_speed(_arm(-0.001, 0.5), 0.004) == 0.0  # the whole 4 mm driven in
+    assert mon.clamp_speed(_arm(0.0, 0.5), 0.005) == 0.0  # beyond it
+    assert mon.clamp_speed(_arm(0.0, 0.5, clamped=False), 0.004) is None  # free: no bound
+    # in the monitor: the compression integrates the approach speed by trapezoids, here
+    # 0.25 m/s for two periods and 0 at the third sample: 1, 3, then 4 mm; at 4 mm the scale is 0
+    steps = iter([(0.0, 0.0), (-0.001, 0.25), (-0.003, 0.25), (-0.004, 0.0)])
+
+    def measure(t, s):
+        d, v = next(steps)
+        return _prox(t, _arm(d, 0.5, speed=v, approach=v))
+
+    mon = _monitor(measure)
+    mon(0.0, None)
+    assert mon(0.008, None) > 0.0  # 1 mm: 3 mm left
+    assert mon(0.016, None) > 0.0  # 3 mm: 1 mm left
+    assert mon.scale == pytest.approx(0.96 * _quadratic(0.001, 0.5, T + 2 * P) / 0.5)
+    assert mon(0.024, None) == 0.0 and mon.mode == "stopped"
+    assert mon.trajectory_summary()["max_contact_force_ratio"] == pytest.approx(1.0)
+
+
+def test_the_bound_is_one_more_term_of_the_allowed_speed():
+    m_r = effective_robot_mass(PAYLOAD)
+    v_pfl = LIMITS["lower_arm"].max_speed(m_r, clamped=True)  # 0.60 m/s
+    mon = _monitor(lambda t, s: _prox(t, _arm(0.01, 1.0)))
+    scale = mon(0.0, None)
+    v_clamp = _quadratic(0.014, 1.0)  # 10 mm + 4 mm
+    assert v_clamp < v_pfl
+    allowed, v_ssm, pfl = mon.allowed(_arm(0.01, 1.0), m_r)
+    assert (allowed, pfl) == (pytest.approx(v_clamp), pytest.approx(v_pfl)) and v_ssm == 0.0
+    # the scale keeps the point within the bound two periods ahead (t + 2P): from one sample to
+    # the next the room falls by a period's travel, at the first contact by up to one more
+    assert scale == pytest.approx(0.96 * _quadratic(0.014, 1.0, T + 2 * P) / 1.0) and mon.mode == "pfl"
+    # far from the part the bound no longer binds: SSM / PFL as before
+    far = _arm(0.30, 1.0)
+    assert mon.allowed(far, m_r)[0] == pytest.approx(max(mon.ssm.speed(0.30, 1.0), v_pfl))
+    # not clamped: no bound
+    assert mon.allowed(_arm(0.01, 1.0, clamped=False), m_r)[0] == pytest.approx(
+        LIMITS["lower_arm"].max_speed(m_r))
+
+
+def _straight(n: float, length: float) -> Trajectory:
+    """A robot point moving at ``n`` [m/s] along a line, as a one-joint trajectory [m]."""
+    def evaluate(ts):
+        ts = np.asarray(ts, dtype=float)
+        return ((n * ts)[:, None], np.full((ts.size, 1), n), np.zeros((ts.size, 1)))
+
+    return Trajectory.from_evaluator("ruckig", length / n, evaluate, 0.0)
+
+
+def _drive_into_clamped_arm(n: float, gap: float, periods: int = 500):
+    """A robot point planned at ``n`` [m/s] towards a clamped lower arm ``gap`` [m] away and
+    5 cm into it; the executor's time scaler re-times it to the monitor's scale every period.
+    Returns the monitor's summary and the point's path [m] and speeds [m/s]."""
+    state = {"s": 0.0, "v": 0.0}
+
+    def measure(t, _):
+        return _prox(t, _arm(gap - state["s"], n, speed=state["v"], approach=state["v"]))
+
+    mon = _monitor(measure)
+    limits = Limits((-10.0,), (10.0,), (10.0,), (1000.0,), (1e5,), 1.0)
+    scaler = TimeScaler(_straight(n, gap + 0.05), limits, P, initial_scale=0.0,
+                        scale_jerk=BRAKING_SCALE_JERK_LIMIT)
+    mon.start_trajectory()
+    path, speeds = [], []
+    for k in range(periods):
+        scale = mon(k * P, None)
+        if k == 0:  # the move starts at the monitor's first scale, as in the cell
+            scaler.sigma = scale
+        cmd = scaler.step(scale)
+        state["s"], state["v"] = float(cmd.q[0]), float(cmd.dq[0])
+        path.append(state["s"])
+        speeds.append(state["v"])
+    return mon.trajectory_summary(), np.array(path), np.array(speeds)
+
+
+@pytest.mark.parametrize(("n", "gap"), [(1.0, 0.10), (0.5, 0.03), (0.25, 0.01)])
+def test_driving_into_a_clamped_lower_arm_stays_below_its_limit(n, gap):
+    # The 300 N scenario at the monitor: the robot's insert onto the base pressed a clamped
+    # forearm.  Without the bound the quasi-static PFL speed applied in contact too, and one
+    # control period at 96 % of it drives k x past 160 N:
+    m_r = effective_robot_mass(PAYLOAD)
+    lim = LIMITS["lower_arm"]
+    v_pfl = lim.max_speed(m_r, clamped=True)
+    assert lim.contact_force(0.0, m_r, 0.96 * v_pfl * P) > lim.force_limit(clamped=True)
+    # With it: the point reaches the arm, presses it, and stops below 160 N, never faster than
+    # allowed
+    summary, path, speeds = _drive_into_clamped_arm(n, gap)
+    assert summary["contacts"] > 0 and summary["faults"] == 0
+    assert summary["max_contact_force_ratio"] <= 1.0
+    assert summary["max_contact_force_ratio"] > 0.9  # it does press (the bound is not a stop at contact)
+    assert summary["max_speed_ratio"] <= 1.0 and summary["violations"] == 0
+    assert path[-1] - gap <= lim.allowed_compression_m  # driven in less than 4 mm
+    assert speeds[-1] < 0.005  # at rest against the arm
