@@ -4,8 +4,10 @@
   the executor's braking bound;
 - :mod:`skills.safety.pfl`: power and force limiting, the body-region limits file and the
   permissible speeds per body region;
-- :mod:`skills.safety.monitor`: the whole-body monitor of the cell (SSM and PFL combined,
-  fail-safe, contacts) and its per-trajectory summary;
+- :mod:`skills.safety.ssm_braking`: the whole-body protective distance with the executor's own
+  braking, and the speed that stops within a room (the clamping bound);
+- :mod:`skills.safety.monitor`: the whole-body monitor of the cell (SSM, PFL and the clamping
+  bound combined, fail-safe, contacts) and its per-trajectory summary;
 - :mod:`skills.safety.tool_monitor`: the older tool-point SSM monitor;
 - :mod:`skills.safety.summary`: its samples and reports.
 """

@@ -72,6 +72,7 @@ from skills.safety.separation import (
     SPEED_PLANNING_FRACTION,
     SsmParameters,
 )
+from skills.safety.ssm_braking import Ssm, human_speed
 
 MODES = ("free", "ssm_reduced", "pfl", "stopped")
 #: A protective stop for a keep-out part (head, neck) holds until the part is
@@ -89,101 +90,6 @@ STANDSTILL_POINT_SPEED = 0.005
 #: bound of the sample itself the point ran up to 10 % above it while it tightened (by up to
 #: P / t = 11 % a period near a clamped part, more than the 4 % of the planning fraction).
 CLAMP_SCALE_AHEAD_PERIODS = 2
-
-
-def human_speed(p: SsmParameters, distance: float) -> float:
-    """The approach speed K [m/s] the whole-body monitor's allowed speed takes at ``distance``
-    [m]: ISO 13855's 2.0 m/s up to the switch (0.5 m), then down to 1.6 m/s linearly over
-    ``human_speed_band`` (never below the standard's value)."""
-    beyond = distance - p.human_speed_switch
-    if beyond <= 0.0:
-        return p.human_speed_near
-    if beyond >= p.human_speed_band:
-        return p.human_speed_far
-    return p.human_speed_near + (p.human_speed_far - p.human_speed_near) * beyond / p.human_speed_band
-
-
-@dataclass(frozen=True)
-class Ssm:
-    """The protective separation distance with the executor's braking (see the module doc).
-
-    The executor brakes by lowering its time scale at ``scale_rate`` [1/s] after ``latency``
-    [s]; a robot point whose planned speed at scale 1 is ``n`` [m/s] thus decelerates at
-    ``a = scale_rate n`` [m/s^2].
-    """
-
-    params: SsmParameters
-    latency: float
-    scale_rate: float
-    control_period: float = CONTROL_PERIOD
-
-    def protective_distance(self, v: float, n: float) -> tuple[float, float]:
-        """``(S_p(v) + (K + v) P, K)`` [m, m/s] for a robot point at speed ``v`` [m/s] whose
-        planned speed at scale 1 is ``n`` [m/s].
-
-        Up to ``n`` the point brakes at ``a = scale_rate n``: ``T_s = L + v/a``, ``S_s = v L +
-        v^2/(2a)``.  Faster than planned (tracking) or with ``n`` = 0, the time scale's own bound
-        holds: ``T_s = L + 1/scale_rate`` and ``S_s = v T_s``.
-        """
-        p = self.params
-        t = p.reaction_time + self.latency + self.control_period
-        z = p.intrusion + p.human_uncertainty + p.robot_uncertainty
-
-        def total(k: float) -> float:
-            if 0.0 < n and v <= n:
-                a = self.scale_rate * n
-                return k * t + v * t + k * v / a + v * v / (2.0 * a) + z
-            t_full = 1.0 / self.scale_rate
-            return k * (t + t_full) + v * (t + t_full) + z
-
-        near = total(p.human_speed_near)
-        if near <= p.human_speed_switch:
-            return near, p.human_speed_near
-        far = total(p.human_speed_far)
-        return max(far, p.human_speed_switch), p.human_speed_far
-
-    def stopping_speed(self, room: float, n: float, ahead_s: float = 0.0, commanded: bool = False) -> float:
-        """The largest speed [m/s] from which a robot point whose planned speed at scale 1 is
-        ``n`` [m/s] stops within ``room`` [m] (0 when ``room`` <= 0): the robot's own terms of
-        the protective distance, ``v t + v^2 / (2 a) <= room`` with ``t = T_r + L + P`` and
-        ``a = scale_rate n``, the root ``v*``.  The clamping bound of the module doc.
-
-        Where ``v*`` exceeds ``n``, a point faster than ``n`` is tracking above a command that
-        is at most ``n`` and so stops within ``room``; such a point is also bounded by the time
-        scale's full braking time, ``v (t + 1 / scale_rate) <= room`` (SSM's bound beyond the
-        planned speed, :meth:`speed`): the larger of the two holds (with ``n`` = 0 the latter).
-        ``commanded``: the speed the scale may command (never more than ``n``): ``v*`` alone.
-        ``ahead_s`` [s]: that much more travel at ``v`` before the braking begins."""
-        if not room > 0.0:
-            return 0.0
-        t = self.params.reaction_time + self.latency + self.control_period + ahead_s
-        full = room / (t + 1.0 / self.scale_rate)
-        if not n > 0.0:
-            return full
-        a = self.scale_rate * n
-        # the positive root of v^2 / (2a) + t v - room = 0, written without cancellation
-        v = 2.0 * room / (t + math.sqrt(t * t + 2.0 * room / a))
-        return v if v <= n or commanded else max(v, full)
-
-    def speed(self, distance: float, n: float) -> float:
-        """The largest speed [m/s] whose protective distance fits in ``distance`` [m] (0: none)."""
-        if not distance > self.protective_distance(0.0, n)[0]:
-            return 0.0
-        p = self.params
-        # K = 2.0 up to 0.5 m, then 1.6 (ISO 13855), here falling linearly from 2.0 to 1.6 over
-        # the band beyond 0.5 m, so that the allowed speed is continuous in the distance
-        t = p.reaction_time + self.latency + self.control_period
-        z = p.intrusion + p.human_uncertainty + p.robot_uncertainty
-        # (where S_p at rest with K = 2.0 is already beyond 0.5 m, ISO's K is 1.6 throughout)
-        k = human_speed(p, distance) if p.human_speed_near * t + z <= p.human_speed_switch else p.human_speed_far
-        if n > 0.0:  # v <= n: c2 v^2 + b v + c = 0
-            a = self.scale_rate * n
-            c2, b, c = 1.0 / (2.0 * a), t + k / a, k * t + z - distance
-            v = (-b + math.sqrt(b * b - 4.0 * c2 * c)) / (2.0 * c2)
-            if v <= n:
-                return max(0.0, v)
-        t_full = t + 1.0 / self.scale_rate
-        return max(n, (distance - z - k * t_full) / t_full)
 
 
 @dataclass
@@ -458,4 +364,5 @@ class WholeBodyMonitor:
         tr.violations += int(violation)
 
 
-__all__ = ["CLAMP_SCALE_AHEAD_PERIODS", "MODES", "RegionVerdict", "Ssm", "TrajectorySafety", "WholeBodyMonitor"]
+__all__ = ["CLAMP_SCALE_AHEAD_PERIODS", "MODES", "RegionVerdict", "Ssm", "TrajectorySafety", "WholeBodyMonitor",
+           "human_speed"]
