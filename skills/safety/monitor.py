@@ -26,17 +26,18 @@ executor a speed scale in [0, 1].  For every body part ``i`` at distance ``d_i``
 
   (``x_i``: the compression already driven in, below; 0 out of contact; with ``n`` = 0
   ``v (t + 1 / rate) <= ...`` as for SSM); a right side <= 0 is a protective stop
-  (:meth:`Ssm.stopping_speed`).  The scale keeps the point within it two
-  periods ahead (``t + 2P``, the root alone: the scale never commands more than ``n``): from
-  one sample to the next the right side falls by the period's travel, and at the first contact
-  by up to one period's more (the whole period counts as compression).  Without it the quasi-static PFL speed (lower arm 0.60 m/s)
-  would let the robot drive on into a clamped part once touching it: ``k x`` passes 160 N at
-  4 mm, within one control period at that speed;
+  (:meth:`Ssm.stopping_speed`).  The scale keeps the point within it two periods ahead
+  (``t + 2P``, the root alone: the scale never commands more than ``n``): from one sample to
+  the next the right side falls by the period's travel, and at the first contact by up to one
+  period's more (the whole period counts as compression).  Without the bound the quasi-static
+  PFL speed (lower arm 0.60 m/s) would let the robot drive on into a clamped part once
+  touching it: ``k x`` passes 160 N at 4 mm, within one control period at that speed;
 - the **allowed speed** of the part is ``max(v_ssm(d_i), v_pfl,i)``, capped at ``v_clamp,i``
   where the part could be clamped (SSM alone for keep-out parts); it applies to the robot
   point nearest the part.  The scale is the least over the parts
   of ``f allowed_i / n_i`` (``n_i``: the planned speed at scale 1 of the robot geometry near the
-  part, ``f`` = :data:`SPEED_PLANNING_FRACTION`), and of the tool speed limit over the tool's
+  part, ``f`` = :data:`SPEED_PLANNING_FRACTION`; with the clamping bound two periods ahead,
+  :meth:`WholeBodyMonitor.scale_speed`), and of the tool speed limit over the tool's
   planned speed.
 
 Mode of a sample: ``stopped`` (scale 0), ``pfl`` (some part is nearer than SSM allows for the
@@ -51,8 +52,8 @@ transient ``v_approach sqrt(mu k)``, and where the part could be clamped the lar
 the spring compression ``k x``, with
 ``v_approach`` the robot point's speed into the body and ``x`` the compression the robot has
 driven into it since the contact began (``v_approach`` integrated by trapezoids over the
-contact's periods, the whole period in which it began included): the force the robot exerts.  The person is kinematic, so the physics engine does not
-measure it; a person closing a hand on a standing robot (a handover) is a contact without force.  A contact above the region's limit
+contact's periods, the whole period in which it began included): the force the robot exerts.
+The person is kinematic, so the physics engine does not measure it; a person closing a hand on a standing robot (a handover) is a contact without force.  A contact above the region's limit
 (quasi-static where clamped, transient elsewhere), any contact with a keep-out region, and any
 sample where a robot point moves faster than its part's allowed speed, is a violation.
 """
@@ -254,7 +255,10 @@ class WholeBodyMonitor:
         planned speed ``n``; before a keep-out part's hold): the allowed speed, where the part
         could be clamped with the clamping bound two periods ahead in place of the sample's own
         (module doc)."""
-        allowed, v_ssm, v_pfl = self.allowed(r, robot_mass, compression_m)
+        return self._steer(r, compression_m, *self.allowed(r, robot_mass, compression_m))
+
+    def _steer(self, r: RegionProximity, compression_m: float, allowed: float, v_ssm: float,
+               v_pfl: float) -> float:
         ahead = self.clamp_speed(r, compression_m, CLAMP_SCALE_AHEAD_PERIODS * self.control_period,
                                  commanded=True)
         return allowed if ahead is None else min(max(v_ssm, v_pfl), ahead)
@@ -290,7 +294,8 @@ class WholeBodyMonitor:
                 self._compression[r.part] = self._compression.get(r.part, 0.0) + 0.5 * (before + v) * self.control_period
             self._approach[r.part] = v
         for r in sorted(prox.regions, key=lambda r: r.part):
-            allowed, v_ssm, v_pfl = self.allowed(r, m_r, self._compression.get(r.part, 0.0))
+            x = self._compression.get(r.part, 0.0)
+            allowed, v_ssm, v_pfl = self.allowed(r, m_r, x)
             lim = self.limits[r.region]
             # A protective stop for a keep-out part holds until it is clearly away again.
             if lim.keep_out:
@@ -304,7 +309,7 @@ class WholeBodyMonitor:
                     else:
                         del self._stopped[r.part]
             # the scale keeps the point within the clamping bound of the next sample too
-            steer = allowed if lim.keep_out else self.scale_speed(r, m_r, self._compression.get(r.part, 0.0))
+            steer = allowed if lim.keep_out else self._steer(r, x, allowed, v_ssm, v_pfl)
             s = 1.0 if r.scaling_speed <= 0 else f * steer / r.scaling_speed
             if s < scale:
                 scale = s
