@@ -2,7 +2,7 @@
 reaches its final state with no violation in any trajectory record, and an auditor recomputes
 the distances and allowed speeds from the audit records (URDF, the robot's enclosing capsules,
 body capsules, limits file, constants) with pybullet and plain arithmetic, without the project's
-code, and checks with pybullet that the capsule distance never exceeds the distance to the
+code (replaying each body part's compression over the samples for the clamping bound), and checks with pybullet that the capsule distance never exceeds the distance to the
 robot's own collision geometry."""
 
 from __future__ import annotations
