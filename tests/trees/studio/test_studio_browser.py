@@ -192,13 +192,18 @@ def test_teach_the_heater_by_clicking(heater: RunningStudio, browser: Any, shots
     reference = symbolic_session(tmp_path)  # what the session says, for comparison
     page = Page(browser)
     browser.get(heater.url)
-    body = page.wait_for("Step 1")
+    page.wait_for("Step 1")
     page.dismiss_notices()
+    # the banner comes with the page's own client, the step with the session: either may be first
+    body = page.wait_for("You are teaching")
     s = reference.stages
     assert f"all {s.all} → capable {s.capable} → feasible {s.feasible}" in body
-    assert "You are teaching" in body
-    assert len([words for _, words, _ in page.buttons()
-                if re.fullmatch(r"\d+\. .+", words)]) == len(reference.options())
+    deadline = time.monotonic() + WAIT_S
+    while len(proposals := [words for _, words, _ in page.buttons()
+                            if re.fullmatch(r"\d+\. .+", words)]) < len(reference.options()):
+        assert time.monotonic() < deadline, f"{len(proposals)} proposals shown: {proposals}"
+        time.sleep(0.2)
+    assert len(proposals) == len(reference.options()), proposals
 
     page.click("Why not?")
     body = page.wait_for("Why not:")
