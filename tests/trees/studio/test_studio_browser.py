@@ -7,8 +7,9 @@ import re
 import time
 import urllib.error
 import urllib.request
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import pytest
 import websockets.exceptions
@@ -26,6 +27,8 @@ from knowledge.policy import load_policy
 from knowledge.recipe import load_recipe
 from trees.studio.clients import WATCHING_TEXT
 from trees.teaching import SymbolicExecutor, TeachingSession
+
+T = TypeVar("T")
 
 RECIPE = load_recipe(ROOT / "recipes" / "heater.yaml")
 
@@ -69,28 +72,32 @@ class Page:
         """Every button shown (not in a closed folder): (element, words, enabled)."""
         return [(e, str(words), bool(on)) for e, words, on in self.driver.execute_script(BUTTONS)]
 
-    def wait_for(self, what: str | re.Pattern[str], timeout: float = WAIT_S) -> str:
+    def until(self, look: Callable[[], T], done: Callable[[T], bool], failure: Callable[[T], str],
+              timeout: float = WAIT_S) -> T:
+        """What ``look()`` sees once ``done`` holds for it, looking every 0.2 s; an
+        AssertionError with ``failure(seen)`` when it still does not after ``timeout`` [s]."""
         deadline = time.monotonic() + timeout
         while True:
-            body = self.text()
-            found = what.search(body) if isinstance(what, re.Pattern) else what in body
-            if found:
-                return body
+            seen = look()
+            if done(seen):
+                return seen
             if time.monotonic() > deadline:
-                raise AssertionError(f"the page never showed {what!r}; it shows:\n{body}")
+                raise AssertionError(failure(seen))
             time.sleep(0.2)
+
+    def wait_for(self, what: str | re.Pattern[str], timeout: float = WAIT_S) -> str:
+        return self.until(self.text,
+                          lambda body: bool(what.search(body) if isinstance(what, re.Pattern) else what in body),
+                          lambda body: f"the page never showed {what!r}; it shows:\n{body}", timeout)
 
     def button(self, label: str | re.Pattern[str]) -> Any:
         """The enabled button with this label (exactly, or matching the pattern)."""
-        deadline = time.monotonic() + WAIT_S
-        while True:
-            for element, words, enabled in self.buttons():
-                hit = label.fullmatch(words) if isinstance(label, re.Pattern) else words == label
-                if hit and enabled:
-                    return element
-            if time.monotonic() > deadline:
-                raise AssertionError(f"no enabled button {label!r}; the page shows:\n{self.text()}")
-            time.sleep(0.2)
+        def hit(words: str) -> bool:
+            return bool(label.fullmatch(words) if isinstance(label, re.Pattern) else words == label)
+
+        return self.until(lambda: next((e for e, words, on in self.buttons() if on and hit(words)), None),
+                          lambda element: element is not None,
+                          lambda _: f"no enabled button {label!r}; the page shows:\n{self.text()}")
 
     def dismiss_notices(self) -> None:
         """Close the notifications shown (e.g. viser's note on software WebGL), for pictures."""
@@ -198,11 +205,9 @@ def test_teach_the_heater_by_clicking(heater: RunningStudio, browser: Any, shots
     body = page.wait_for("You are teaching")
     s = reference.stages
     assert f"all {s.all} → capable {s.capable} → feasible {s.feasible}" in body
-    deadline = time.monotonic() + WAIT_S
-    while len(proposals := [words for _, words, _ in page.buttons()
-                            if re.fullmatch(r"\d+\. .+", words)]) < len(reference.options()):
-        assert time.monotonic() < deadline, f"{len(proposals)} proposals shown: {proposals}"
-        time.sleep(0.2)
+    proposals = page.until(lambda: [words for _, words, _ in page.buttons() if re.fullmatch(r"\d+\. .+", words)],
+                           lambda shown: len(shown) >= len(reference.options()),
+                           lambda shown: f"{len(shown)} proposals shown: {shown}")
     assert len(proposals) == len(reference.options()), proposals
 
     page.click("Why not?")
