@@ -243,12 +243,17 @@ class WholeBodyMonitor:
                 compression_m: float = 0.0) -> tuple[float, float, float]:
         """``(allowed, v_ssm, v_pfl)`` [m/s] for one body part, ``compression_m`` [m] the
         compression the robot has driven into it (see :meth:`clamp_speed`)."""
+        return self._allowed(r, robot_mass, compression_m)[:3]
+
+    def _allowed(self, r: RegionProximity, robot_mass: float,
+                 compression_m: float) -> tuple[float, float, float, float | None]:
+        """:meth:`allowed`, with the clamping bound ``v_clamp`` it took (None: none applies)."""
         lim = self.limits[r.region]
         v_ssm = self.ssm.speed(r.distance, r.scaling_speed)
         v_pfl = 0.0 if lim.keep_out else lim.max_speed(robot_mass, r.clamped)
         v_clamp = self.clamp_speed(r, compression_m)
         allowed = max(v_ssm, v_pfl)
-        return (allowed if v_clamp is None else min(allowed, v_clamp)), v_ssm, v_pfl
+        return (allowed if v_clamp is None else min(allowed, v_clamp)), v_ssm, v_pfl, v_clamp
 
     def scale_speed(self, r: RegionProximity, robot_mass: float, compression_m: float = 0.0) -> float:
         """The speed [m/s] the scale is computed from for one body part (``f`` x it over the
@@ -282,7 +287,7 @@ class WholeBodyMonitor:
         scale = 1.0 if prox.tool_nominal_speed <= 0 else min(1.0, f * tool_limit / prox.tool_nominal_speed)
         slowed_by_ssm = False
         verdicts: list[RegionVerdict] = []
-        per_part: list[tuple[RegionProximity, float, float, float]] = []
+        per_part: list[tuple[RegionProximity, float, float, float, float | None, float]] = []
         # the compression driven into each part in contact: the approach speed integrated over
         # the contact's periods (trapezoids), the whole period in which the contact began included
         for r in prox.regions:
@@ -295,7 +300,7 @@ class WholeBodyMonitor:
             self._approach[r.part] = v
         for r in sorted(prox.regions, key=lambda r: r.part):
             x = self._compression.get(r.part, 0.0)
-            allowed, v_ssm, v_pfl = self.allowed(r, m_r, x)
+            allowed, v_ssm, v_pfl, v_clamp = self._allowed(r, m_r, x)
             lim = self.limits[r.region]
             # A protective stop for a keep-out part holds until it is clearly away again.
             if lim.keep_out:
@@ -314,21 +319,20 @@ class WholeBodyMonitor:
             if s < scale:
                 scale = s
                 slowed_by_ssm = v_ssm >= v_pfl
-            per_part.append((r, allowed, v_ssm, v_pfl))
+            per_part.append((r, allowed, v_ssm, v_pfl, v_clamp, x))
         scale = max(0.0, min(1.0, scale))
         pfl = False
-        for r, allowed, v_ssm, v_pfl in per_part:
+        for r, allowed, v_ssm, v_pfl, v_clamp, x in per_part:
             lim = self.limits[r.region]
             ratio = 0.0 if r.speed <= STANDSTILL_POINT_SPEED else (math.inf if allowed <= 0 else r.speed / allowed)
             force = ratio_f = None
-            x = self._compression.get(r.part, 0.0)
             if r.distance <= 0.0:
                 force = lim.contact_force(r.approach_speed, m_r, x if r.clamped else 0.0)
                 f_max = lim.force_limit(r.clamped)
                 ratio_f = math.inf if f_max <= 0 else force / f_max
             if not lim.keep_out and v_ssm < scale * r.nominal_speed and v_pfl > v_ssm:
                 pfl = True
-            verdicts.append(RegionVerdict(r.part, allowed, v_ssm, v_pfl, self.clamp_speed(r, x), x,
+            verdicts.append(RegionVerdict(r.part, allowed, v_ssm, v_pfl, v_clamp, x,
                                           ratio, force, ratio_f))
         if scale <= 0.0:
             mode = "stopped"
