@@ -76,6 +76,12 @@ def _axis_of(joint: pin.JointModel) -> NDArray[np.float64]:
     raise ValueError(f"unsupported joint type {name} (only revolute joints)")
 
 
+_EYE3 = np.eye(3)
+#: Cyclic successors of the components 0, 1, 2 (cross products of stacked vectors).
+_NEXT = np.array([1, 2, 0], dtype=np.intp)
+_AFTER = np.array([2, 0, 1], dtype=np.intp)
+
+
 def _unit_axis_index(axis: NDArray[np.float64]) -> int | None:
     """The index k when ``axis`` is the base axis e_k (exactly), else None."""
     for k in range(3):
@@ -129,6 +135,16 @@ class Kinematics:
             )
             for unit, K in zip(self._unit_axis, self._skew, strict=True)
         ]
+        # Per unit-axis joint and column col of the rotated R: the column j of R added to c R[:, col]
+        # (col itself on the axis column) and its coefficient, 0 = 1 - c, 1 = s, 2 = -s (so that
+        # c R[:, col] - s R[:, j] is c R[:, col] + (-s) R[:, j], exactly); None / () otherwise.
+        self._gather = [None if unit is None else [col if j < 0 else j for col, j, _ in cols]
+                        for unit, cols in zip(self._unit_axis, self._unit_columns, strict=True)]
+        self._coef_kind = [[0 if j < 0 else (2 if negative else 1) for _, j, negative in cols]
+                           for cols in self._unit_columns]
+        # The placements' translation and rotation views, taken once (the same views as M[:3, 3]).
+        self._t_parent_joint = [M[:3, 3] for M in self._M_parent_joint]
+        self._R_parent_joint = [M[:3, :3] for M in self._M_parent_joint]
         if parent != self.dof:
             raise ValueError("the TCP must hang on the last joint of a serial chain")
         self._M_last_tcp = placement.homogeneous
@@ -202,39 +218,35 @@ class Kinematics:
         """Vectorised chain for ``qs`` (N, dof): per joint (axis in base (N,3), origin (N,3)),
         then the TCP rotation (N,3,3) and position (N,3)."""
         n = qs.shape[0]
-        R = np.broadcast_to(np.eye(3), (n, 3, 3)).reshape(n * 3, 3)  # stacked rows: one gemm per product
+        R = _EYE3[None].repeat(n, axis=0).reshape(n * 3, 3)  # stacked rows: one gemm per product
         p = np.zeros((n, 3))
-        # cos and sin of every joint at once, each stacked three times (one per row of R).
-        cos3 = np.repeat(np.cos(qs), 3, axis=0)
-        sin3 = np.repeat(np.sin(qs), 3, axis=0)
+        # cos and sin of every joint at once, joint by joint (dof, N).
+        cos_q = np.cos(qs).T.copy()
+        sin_q = np.sin(qs).T.copy()
+        # Per kind (1 - c, s, -s; see __init__) and joint, the coefficient on every row of R (3N).
+        coefs = np.repeat(np.array([1.0 - cos_q, sin_q, -sin_q]), 3, axis=2)
         joints = []
         for i in range(self.dof):
-            M = self._M_parent_joint[i]
-            p = p + (R @ M[:3, 3]).reshape(n, 3)
+            p = p + (R @ self._t_parent_joint[i]).reshape(n, 3)
             if not self._identity_rotation[i]:
-                R = R @ M[:3, :3]
+                R = R @ self._R_parent_joint[i]
             unit = self._unit_axis[i]
-            if unit is None:
-                c = cos3[:, i, None]
-                s = sin3[:, i, None]
+            gather = self._gather[i]
+            if unit is None or gather is None:
+                c = cos_q[i].repeat(3)[:, None]
+                s = sin_q[i].repeat(3)[:, None]
                 axis = (R @ self._axes[i]).reshape(n, 3)
                 # Rodrigues: R Rot(k, q) = c R + s R [k]x + (1 - c) R k k^T.
                 R = c * R + s * (R @ self._skew[i]) + (1.0 - c) * (R @ self._outer[i])
             else:
                 # The same sums without their exactly-zero terms: column k of R is R k, column
                 # col of R [k]x is K[j, col] R[:, j] (one non-zero K[j, col] = +-1 per column,
-                # so the product is R[:, j] or its negation, exactly).
-                c1 = cos3[:, i]
-                s1 = sin3[:, i]
+                # so the product is R[:, j] or its negation, exactly): c R[:, col] + (1 - c)
+                # R[:, col] on the axis column, c R[:, col] +- s R[:, j] on the others.
                 axis = R[:, unit].reshape(n, 3)
-                out = np.empty_like(R)
-                for col, j, negative in self._unit_columns[i]:
-                    if j < 0:
-                        out[:, col] = c1 * R[:, col] + (1.0 - c1) * R[:, col]
-                    elif negative:
-                        out[:, col] = c1 * R[:, col] - s1 * R[:, j]
-                    else:
-                        out[:, col] = c1 * R[:, col] + s1 * R[:, j]
+                out = (R.reshape(n, 9) * cos_q[i][:, None]).reshape(3 * n, 3)
+                for col, (j, kind) in enumerate(zip(gather, self._coef_kind[i], strict=True)):
+                    out[:, col] += coefs[kind, i] * R[:, j]
                 R = out
             joints.append((axis, p))
         M = self._M_last_tcp
@@ -248,18 +260,20 @@ class Kinematics:
     def tcp_velocities(self, qs: NDArray[np.float64], dqs: NDArray[np.float64]) -> NDArray[np.float64]:
         """TCP linear velocities (N, 3) [m/s] for samples ``qs`` [rad], ``dqs`` [rad/s] (N, dof).
 
-        Vectorised: v = sum_i dq_i * (a_i x (p_tcp - p_i)) with a_i the joint axis in the base.
+        Vectorised: v = sum_i dq_i * (a_i x (p_tcp - p_i)) with a_i the joint axis in the base,
+        the cross products of all joints at once, summed joint after joint from zero.
         """
         qs = np.atleast_2d(qs)
         dqs = np.atleast_2d(dqs)
         joints, _, p_tcp = self._chain(qs)
+        a = np.array([axis for axis, _ in joints])  # (dof, N, 3)
+        r = p_tcp - np.array([origin for _, origin in joints])
+        # (a x r)_k = a_(k+1) r_(k+2) - a_(k+2) r_(k+1), k cyclic.
+        terms = dqs.T.repeat(3, axis=1).reshape(a.shape) * (
+            a[:, :, _NEXT] * r[:, :, _AFTER] - a[:, :, _AFTER] * r[:, :, _NEXT])
         v = np.zeros_like(p_tcp)
-        for i, (a, o) in enumerate(joints):
-            r = p_tcp - o
-            w = dqs[:, i]
-            v[:, 0] += w * (a[:, 1] * r[:, 2] - a[:, 2] * r[:, 1])
-            v[:, 1] += w * (a[:, 2] * r[:, 0] - a[:, 0] * r[:, 2])
-            v[:, 2] += w * (a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0])
+        for term in terms:
+            v += term
         return v
 
     def tool_levers(self) -> NDArray[np.float64]:

@@ -46,48 +46,53 @@ class JerkProfile:
     """
 
     def __init__(self, traj: Any, dof: int) -> None:  # noqa: ANN401 - ruckig's pybind type
+        # Every attribute of the pybind objects is a fresh copy: each is read once.
+        profiles = traj.profiles[0]
         segments = []
         for d in range(dof):
-            prof = traj.profiles[0][d]
+            prof = profiles[d]
             segs: list[tuple[float, float, float, float, float]] = []  # t0, p0, v0, a0, j
             t0 = 0.0
             brake = prof.brake
             if brake.duration > 0.0:
-                for k in range(len(brake.t)):
-                    if brake.t[k] > 0.0:
-                        segs.append((t0, brake.p[k], brake.v[k], brake.a[k], brake.j[k]))
-                        t0 += brake.t[k]
+                for t, p, v, a, j in zip(brake.t, brake.p, brake.v, brake.a, brake.j, strict=False):
+                    if t > 0.0:
+                        segs.append((t0, p, v, a, j))
+                        t0 += t
+            ts, ps, vs, accs, js = prof.t, prof.p, prof.v, prof.a, prof.j
             for k in range(7):
-                if prof.t[k] > 0.0:
-                    segs.append((t0, prof.p[k], prof.v[k], prof.a[k], prof.j[k]))
-                    t0 += prof.t[k]
-            segs.append((t0, prof.p[7], prof.v[7], prof.a[7], 0.0))
-            segments.append(np.array(segs))
+                if ts[k] > 0.0:
+                    segs.append((t0, ps[k], vs[k], accs[k], js[k]))
+                    t0 += ts[k]
+            segs.append((t0, ps[7], vs[7], accs[7], 0.0))
+            segments.append(segs)
         self.dof = dof
         self.duration_s = float(traj.duration)
         # All joints' segments in one (dof, longest, 5) table, each padded with its final
         # (hold) segment, so one evaluation serves every joint with the same arithmetic per element.
-        longest = max(seg.shape[0] for seg in segments)
-        self.counts = np.array([seg.shape[0] for seg in segments])
-        table = np.empty((dof, longest, 5))
-        for d, seg in enumerate(segments):
-            table[d, : seg.shape[0]] = seg
-            table[d, seg.shape[0]:] = seg[-1]
-            table[d, seg.shape[0]:, 0] = np.inf  # padding is never searched into
+        counts = [len(segs) for segs in segments]
+        longest = max(counts)
+        self.counts = np.array(counts)
+        # padding is never searched into (its start is infinite)
+        table = np.array([segs + [(np.inf, *segs[-1][1:])] * (longest - len(segs)) for segs in segments], dtype=float)
         self.table = table
         self._joints = np.arange(dof)[None, :]
-        #: Per joint, its pieces' start times and rows as plain floats (one time at a time).
-        self._starts = [seg[:, 0].tolist() for seg in segments]
-        self._rows = [[tuple(row) for row in seg.tolist()] for seg in segments]
+        self._last = self.counts[None, :] - 1
+        #: Per joint, its pieces' start times (an array, and plain floats) and rows as plain floats.
+        self._start_arrays = [table[d, :count, 0].copy() for d, count in enumerate(counts)]
+        self._starts = [[row[0] for row in segs] for segs in segments]
+        self._rows = segments
+        # Per quantity (start, p0, v0, a0, j and a0 / 2: the same division as per sample, done
+        # once) one row over every joint's pieces, joint d's at d * longest + piece.
+        terms = np.concatenate((table, table[:, :, 3:4] / 2.0), axis=2)
+        self._columns = np.ascontiguousarray(terms.reshape(dof * longest, 6).T)
+        self._offsets = np.arange(dof)[None, :] * longest
         self._intervals: Intervals | None = None
 
     def _pieces(self, ts: NDArray[np.float64]) -> NDArray[np.intp]:
         """(N, dof) index of each joint's piece at times ``ts``."""
-        idx = np.empty((ts.shape[0], self.dof), dtype=np.intp)
-        starts = self.table[:, :, 0]
-        for d in range(self.dof):
-            idx[:, d] = np.searchsorted(starts[d, : self.counts[d]], ts, side="right") - 1
-        clipped: NDArray[np.intp] = np.clip(idx, 0, self.counts[None, :] - 1)
+        idx = np.array([starts.searchsorted(ts, side="right") for starts in self._start_arrays]).T - 1
+        clipped: NDArray[np.intp] = np.maximum(idx, 0)  # searchsorted gives at most the count
         return clipped
 
     def __call__(self, ts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
@@ -96,13 +101,13 @@ class JerkProfile:
         if ts.shape == (1,):
             return self._at(float(ts[0]))
         idx = self._pieces(ts)
-        s = self.table[self._joints, idx]  # (N, dof, 5)
-        t = ts[:, None] - s[:, :, 0]
-        p0, v0, a0, j = s[:, :, 1], s[:, :, 2], s[:, :, 3], s[:, :, 4]
-        t = np.where(idx == self.counts[None, :] - 1, 0.0, t)  # hold the final state after the end
-        q = p0 + t * (v0 + t * (a0 / 2.0 + t * j / 6.0))
-        dq = v0 + t * (a0 + t * j / 2.0)
-        ddq = a0 + t * j
+        start, p0, v0, a0, j, half_a0 = self._columns[:, idx + self._offsets]  # each (N, dof)
+        t = ts[:, None] - start
+        t[idx == self._last] = 0.0  # hold the final state after the end
+        tj = t * j
+        q = p0 + t * (v0 + t * (half_a0 + tj / 6.0))
+        dq = v0 + t * (a0 + tj / 2.0)
+        ddq = a0 + tj
         return q, dq, ddq
 
     def _at(self, time_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:

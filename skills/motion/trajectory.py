@@ -28,7 +28,7 @@ def sample_times(duration_s: float, period_s: float = SAMPLE_PERIOD_S) -> NDArra
     n = int(np.floor(duration_s / period_s + 1e-9))
     ts: NDArray[np.float64] = np.arange(n + 1, dtype=float) * period_s
     if duration_s - ts[-1] > 1e-9:
-        ts = np.append(ts, duration_s)
+        ts = np.concatenate((ts, [duration_s]))
     return ts
 
 

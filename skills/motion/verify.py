@@ -93,9 +93,11 @@ def check(traj: Trajectory, limits: Limits, kin: Kinematics) -> VerificationRepo
                 float(lim["position_min"][j] if low else lim["position_max"][j]),
             )
         )
+    peaks = {}
     for name, arr, key in (("velocity", dq, "velocity"), ("acceleration", ddq, "acceleration")):
         ratio = np.abs(arr) / lim[key]
         peak = ratio.max(axis=0)
+        peaks[name] = float(peak.max())
         for j in np.flatnonzero(peak > f):
             k = int(np.argmax(ratio[:, j]))
             violations.append(Violation(name, int(j), float(ts[k]), float(abs(arr[k, j])), float(lim[key][j])))
@@ -106,8 +108,8 @@ def check(traj: Trajectory, limits: Limits, kin: Kinematics) -> VerificationRepo
     return VerificationReport(
         duration_s=traj.duration_s,
         samples=int(ts.shape[0]),
-        peak_velocity_ratio=float((np.abs(dq) / lim["velocity"]).max()),
-        peak_acceleration_ratio=float((np.abs(ddq) / lim["acceleration"]).max()),
+        peak_velocity_ratio=peaks["velocity"],
+        peak_acceleration_ratio=peaks["acceleration"],
         peak_tool_speed_mps=float(speed[k]),
         min_position_margin_rad=float(margin.min()),
         violations=tuple(violations),

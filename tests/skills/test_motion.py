@@ -64,6 +64,25 @@ def test_the_chain_shortcuts_give_the_general_products_bit_for_bit(kin: Kinemati
         assert np.array_equal(kin.tcp_velocities(qs, dqs), general.tcp_velocities(qs, dqs))
 
 
+def test_tool_velocities_are_the_joint_by_joint_sum_bit_for_bit(kin: Kinematics) -> None:
+    # v = sum_i dq_i (a_i x (p_tcp - o_i)), summed from zero joint after joint, component by
+    # component: the stacked cross products must give the same numbers.
+    rng = np.random.default_rng(5)
+    for n in (1, 2, 149, 600):
+        qs = rng.uniform(-7, 7, (n, 6))
+        dqs = rng.uniform(-3, 3, (n, 6))
+        dqs[:, rng.integers(0, 6)] = 0.0
+        joints, _, p_tcp = kin._chain(qs)
+        ref = np.zeros((n, 3))
+        for i, (a, o) in enumerate(joints):
+            r = p_tcp - o
+            w = dqs[:, i]
+            ref[:, 0] += w * (a[:, 1] * r[:, 2] - a[:, 2] * r[:, 1])
+            ref[:, 1] += w * (a[:, 2] * r[:, 0] - a[:, 0] * r[:, 2])
+            ref[:, 2] += w * (a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0])
+        assert kin.tcp_velocities(qs, dqs).tobytes() == ref.tobytes()
+
+
 def test_repeated_single_time_evaluations_are_answered_bit_for_bit(kin: Kinematics, limits: Limits) -> None:
     for traj in (
         plan_point_to_point(np.zeros(6), np.full(6, 0.4), limits, kin),
