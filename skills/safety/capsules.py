@@ -22,6 +22,12 @@ Arr = NDArray[np.float64]
 _EPS = 1e-12
 
 
+def _sum3(x: Arr) -> Arr:
+    """``x.sum(-1)`` (the same reduction, without the method's wrapper)."""
+    out: Arr = np.add.reduce(x, axis=-1)
+    return out
+
+
 def _unit(x: Arr) -> Arr:
     """``x`` clamped to [0, 1] (as ``np.clip(x, 0.0, 1.0)``, without its wrapper's cost)."""
     return np.minimum(np.maximum(x, 0.0), 1.0)
@@ -31,11 +37,11 @@ def segment_closest(p1: Arr, q1: Arr, p2: Arr, q2: Arr) -> tuple[Arr, Arr]:
     """The closest points ``(c1, c2)`` of segments ``p1-q1`` and ``p2-q2`` (arrays (..., 3),
     broadcast together): ``c1`` on the first, ``c2`` on the second."""
     d1, d2, r = q1 - p1, q2 - p2, p1 - p2
-    a = (d1 * d1).sum(-1)
-    e = (d2 * d2).sum(-1)
-    f = (d2 * r).sum(-1)
-    c = (d1 * r).sum(-1)
-    b = (d1 * d2).sum(-1)
+    a = _sum3(d1 * d1)
+    e = _sum3(d2 * d2)
+    f = _sum3(d2 * r)
+    c = _sum3(d1 * r)
+    b = _sum3(d1 * d2)
     a_safe = np.maximum(a, _EPS)  # a degenerate segment (a point) gives s = 0 below
     e_safe = np.maximum(e, _EPS)
     denom = a * e - b * b
@@ -58,7 +64,7 @@ def capsule_distances(a1: Arr, b1: Arr, r1: Arr, a2: Arr, b2: Arr, r2: Arr) -> t
     where the axes meet)."""
     c1, c2 = segment_closest(a1[:, None, :], b1[:, None, :], a2[None, :, :], b2[None, :, :])
     delta = c1 - c2
-    n = np.sqrt((delta * delta).sum(-1))  # np.linalg.norm(delta, axis=-1), the same operations
+    n = np.sqrt(_sum3(delta * delta))  # np.linalg.norm(delta, axis=-1), the same operations
     apart = n > _EPS
     u = delta / np.where(apart, n, 1.0)[..., None]
     if not apart.all():

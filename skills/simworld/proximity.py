@@ -53,7 +53,11 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Row-wise cross products of (..., 3) arrays (cheaper than ``np.cross`` for small ones)."""
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
 
 
 def _rotate(quats: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -164,37 +168,46 @@ class CellProximity:
         hb = np.array([q.b for q in parts], dtype=float)
         hr = np.array([q.radius for q in parts], dtype=float)
         d, pr, ph, u = capsule_distances(ra, rb, rr, ha, hb, hr)  # (robot, human)
-        # every (robot capsule, body part) pair at once: levers (R, H, 6, 3) of the nearest points
         n_r, n_h = d.shape
-        # (and the tool point last)
-        all_levers = self._levers(np.vstack([pr.reshape(-1, 3), tcp[None, :]]),
-                                  np.append(np.repeat(chains, n_h), n_arm), origins, axes)
-        levers = all_levers[:-1].reshape(n_r, n_h, n_arm, 3)
+        best_of = rank[np.argmin(d[rank], axis=0)]
+        cols = np.arange(n_h)
+        dmin = d[best_of, cols]
+        # Only the (robot capsule, body part) pairs within the look-ahead of the nearest set the
+        # scale (the nearest among them): their nearest points' levers (P, 6, 3), and the tool
+        # point's last. Each point's numbers are its own, whichever others are taken with it.
+        near = d <= dmin[None, :] + LOOKAHEAD_M
+        pairs = np.flatnonzero(near)  # sorted flat indices robot * n_h + part
+        all_levers = self._levers(np.vstack([pr.reshape(-1, 3)[pairs], tcp[None, :]]),
+                                  np.append(np.repeat(chains, n_h)[pairs], n_arm), origins, axes)
         # Speeds at scale 1: each point's planned velocity (with the joints' signs) at each
         # instant of the look-ahead, the largest of them.
         v_planned = np.einsum("mjk,tj->mtk", all_levers, planned)
         point_speeds = (1.0 + TRACKING_MARGIN) * np.sqrt(np.einsum("mtk,mtk->mt", v_planned, v_planned)).max(axis=1)
-        bounds = point_speeds[:-1].reshape(n_r, n_h)
+        bounds = np.zeros(n_r * n_h)
+        bounds[pairs] = point_speeds[:-1]
+        bounds = bounds.reshape(n_r, n_h)
         tool_nom = float(point_speeds[-1])
-        best_of = rank[np.argmin(d[rank], axis=0)]
-        cols = np.arange(n_h)
-        dmin = d[best_of, cols]
-        scaling = np.where(d <= dmin[None, :] + LOOKAHEAD_M, bounds, 0.0).max(axis=0)
-        v_meas = np.einsum("hjk,j->hk", levers[best_of, cols], dq)
+        scaling = np.where(near, bounds, 0.0).max(axis=0)
+        # the nearest pair of every part is among them
+        v_meas = np.einsum("hjk,j->hk", all_levers[np.searchsorted(pairs, best_of * n_h + cols)], dq)
         # u points from the body part towards the robot: the robot's own speed into the body
         # (a person moving into a robot is not a force the robot exerts).
         approach = -np.einsum("hk,hk->h", v_meas, u[best_of, cols])
         speed = np.sqrt(np.einsum("hk,hk->h", v_meas, v_meas))
-        fixed = [n for n in sorted(cell.part_ids) if n not in held and n not in carried]
-        clamp_gap = np.full(n_h, np.inf)
-        if fixed and bool((dmin < CLAMP_CHECK_RANGE_M).any()):
-            fa, fb, fr = self._world_capsules(fixed)
-            clamp_gap = capsule_distances(fa, fb, fr, ha, hb, hr)[0].min(axis=0)
         low = np.where((ha[:, 2] <= hb[:, 2])[:, None], ha, hb)
         on_table = np.all(low[:, :2] >= _TABLE_LO - (hr + CLAMP_GAP_M)[:, None], axis=1) \
             & np.all(low[:, :2] <= _TABLE_HI + (hr + CLAMP_GAP_M)[:, None], axis=1)
-        clamped = (dmin < CLAMP_CHECK_RANGE_M) & (((low[:, 2] - hr <= _TABLE_TOP + CLAMP_GAP_M) & on_table)
-                                                  | (clamp_gap <= CLAMP_GAP_M))
+        in_range = dmin < CLAMP_CHECK_RANGE_M
+        by_table = (low[:, 2] - hr <= _TABLE_TOP + CLAMP_GAP_M) & on_table
+        # The gap to the parts the person does not hold, for the parts in range that the table
+        # does not already clamp (each body part's distances are its own).
+        fixed = [n for n in sorted(cell.part_ids) if n not in held and n not in carried]
+        clamp_gap = np.full(n_h, np.inf)
+        check = np.flatnonzero(in_range & ~by_table)
+        if fixed and check.size:
+            fa, fb, fr = self._world_capsules(fixed)
+            clamp_gap[check] = capsule_distances(fa, fb, fr, ha[check], hb[check], hr[check])[0].min(axis=0)
+        clamped = in_range & (by_table | (clamp_gap <= CLAMP_GAP_M))
         regions = []
         for i in sorted(range(n_h), key=lambda j: parts[j].name):
             part, best, dist = parts[i], int(best_of[i]), float(dmin[i])
