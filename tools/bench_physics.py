@@ -4,6 +4,7 @@
     .venv/bin/python tools/bench_physics.py [--iterations 100 50 25]
     .venv/bin/python tools/bench_physics.py --runs [--iterations 100 50]
     .venv/bin/python tools/bench_physics.py --contacts [--safety-samples]
+    .venv/bin/python tools/bench_physics.py --carry
 
 For each pybullet solver-iteration count, the robot picks each of the heater's robot parts and
 places it beside the fixture (as ``tests/skills/test_cell.py`` does); printed per setting: grasps
@@ -16,6 +17,12 @@ With ``--contacts``: where the physics' CPU goes in ``cobot run recipes/heater.y
 (whole-body safety with ``--safety-samples``): every control period's 4 steps timed (this
 thread's CPU) with the contact points pybullet reports after them, the step's cost grouped by
 how many there are and by whether the robot holds a part, against the same cell stepped idle.
+With ``--carry``: why a step costs more while the robot holds a part. The robot picks the
+heater's first robot part and holds it at rest; from that saved state, 125 control periods are
+stepped per variant of the physics (solver iterations, the solver's residual threshold, the
+finger-part collisions, the fixed carrying constraint), each timed (this thread's CPU), with the
+contact points after them and how far the part moved in the gripper. Measurement only: the
+cell's settings are restored after each variant.
 """
 
 from __future__ import annotations
@@ -201,6 +208,65 @@ def contacts(whole_body: bool) -> None:
                       f"| {cost[sel].mean() * 1e6:.0f} | {cost[sel].sum() / cost.sum():.0%} |")
 
 
+def carry(periods: int = 125) -> None:
+    """The step's cost while the robot holds a part at rest, per physics variant (module doc)."""
+    clock = time.thread_time
+    with Cell(load_model("heater"), np.random.default_rng(0)) as cell:
+        p = cell.p
+        part = next(q for q in cell.part_ids if cell.robot_may_grasp(q))
+        picked = cell.drive(cell.pick_steps(part))
+        held = cell._held
+        if not picked.ok or held is None:
+            raise SystemExit(f"the robot did not pick {part}: {picked.reason}")
+        body = cell.part_ids[part]
+
+        def in_gripper() -> np.ndarray:
+            tcp = p.getLinkState(cell.robot_id, cell.tcp_link)
+            inv_pos, inv_orn = p.invertTransform(tcp[4], tcp[5])
+            return np.array(p.multiplyTransforms(inv_pos, inv_orn, *p.getBasePositionAndOrientation(body))[0])
+
+        def fingers(on: bool) -> None:
+            for j in cell.finger_joints:
+                p.setCollisionFilterPair(cell.robot_id, body, j, -1, int(on))
+
+        saved = p.saveState()
+        variants: list[tuple[str, Any, Any]] = [
+            (f"as run ({cell_module.SOLVER_ITERATIONS} iterations: the fixed constraint and both fingers pressing)",
+             None, None)]
+        variants += [(f"{n} solver iterations", lambda n=n: p.setPhysicsEngineParameter(numSolverIterations=n),
+                      lambda: p.setPhysicsEngineParameter(numSolverIterations=cell_module.SOLVER_ITERATIONS))
+                     for n in (50, 25, 10)]
+        variants += [(f"solver residual threshold {thr:g} (pybullet's 1e-7)",
+                      lambda thr=thr: p.setPhysicsEngineParameter(solverResidualThreshold=thr),
+                      lambda: p.setPhysicsEngineParameter(solverResidualThreshold=1e-7))
+                     for thr in (1e-5, 1e-3)]
+        variants += [("finger-part collisions off", lambda: fingers(False), lambda: fingers(True)),
+                      ("no fixed constraint (the fingers' friction holds the part)",
+                       lambda: p.removeConstraint(held[1]), None)]
+        print(f"the robot holds the {part} at rest; {periods} control periods ({cell_module.SUBSTEPS} steps each) "
+              "per variant:")
+        print("| variant | us a step (mean) | median | contact points | the part moved in the gripper |")
+        print("| --- | --- | --- | --- | --- |")
+        for label, setup, undo in variants:
+            p.restoreState(saved)
+            if setup is not None:
+                setup()
+            start = in_gripper()
+            costs = []
+            for _ in cell.hold_steps(periods * cell_module.CONTROL_PERIOD_S):
+                for actor in cell.actors:
+                    actor.step(cell.sim_time_s, cell_module.CONTROL_PERIOD_S)
+                t = clock()
+                for _ in range(cell_module.SUBSTEPS):
+                    p.stepSimulation()
+                costs.append((clock() - t) / cell_module.SUBSTEPS)
+            moved = float(np.linalg.norm(in_gripper() - start))
+            print(f"| {label} | {np.mean(costs) * 1e6:.0f} | {np.median(costs) * 1e6:.0f} "
+                  f"| {len(p.getContactPoints())} | {moved * 1e3:.3f} mm |")
+            if undo is not None:
+                undo()
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--iterations", type=int, nargs="+", default=None,
@@ -209,7 +275,12 @@ def main() -> None:
     ap.add_argument("--contacts", action="store_true",
                     help="the heater run's physics cost per step by contact points (and held parts)")
     ap.add_argument("--safety-samples", action="store_true", help="with --contacts: under whole-body safety")
+    ap.add_argument("--carry", action="store_true",
+                    help="a step's cost while the robot holds a part at rest, per physics variant")
     args = ap.parse_args()
+    if args.carry:
+        carry()
+        return
     if args.contacts:
         contacts(args.safety_samples)
         return
