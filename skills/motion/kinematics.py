@@ -214,9 +214,9 @@ class Kinematics:
 
     def _chain(
         self, qs: NDArray[np.float64]
-    ) -> tuple[list[tuple[NDArray[np.float64], NDArray[np.float64]]], NDArray[np.float64], NDArray[np.float64]]:
+    ) -> tuple[list[tuple[NDArray[np.float64], NDArray[np.float64]]], NDArray[np.float64]]:
         """Vectorised chain for ``qs`` (N, dof): per joint (axis in base (N,3), origin (N,3)),
-        then the TCP rotation (N,3,3) and position (N,3)."""
+        then the TCP position (N,3) (its rotation is not needed, so not computed)."""
         n = qs.shape[0]
         R = _EYE3[None].repeat(n, axis=0).reshape(n * 3, 3)  # stacked rows: one gemm per product
         p = np.zeros((n, 3))
@@ -250,11 +250,11 @@ class Kinematics:
                 R = out
             joints.append((axis, p))
         M = self._M_last_tcp
-        return joints, (R @ M[:3, :3]).reshape(n, 3, 3), p + (R @ M[:3, 3]).reshape(n, 3)
+        return joints, p + (R @ M[:3, 3]).reshape(n, 3)
 
     def tcp_positions(self, qs: NDArray[np.float64]) -> NDArray[np.float64]:
         """TCP positions (N, 3) [m] in the base frame for joint samples ``qs`` (N, dof) [rad]."""
-        _, _, p = self._chain(np.atleast_2d(qs))
+        _, p = self._chain(np.atleast_2d(qs))
         return p
 
     def tcp_velocities(self, qs: NDArray[np.float64], dqs: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -265,7 +265,7 @@ class Kinematics:
         """
         qs = np.atleast_2d(qs)
         dqs = np.atleast_2d(dqs)
-        joints, _, p_tcp = self._chain(qs)
+        joints, p_tcp = self._chain(qs)
         a = np.array([axis for axis, _ in joints])  # (dof, N, 3)
         r = p_tcp - np.array([origin for _, origin in joints])
         # (a x r)_k = a_(k+1) r_(k+2) - a_(k+2) r_(k+1), k cyclic.

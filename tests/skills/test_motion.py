@@ -72,7 +72,7 @@ def test_tool_velocities_are_the_joint_by_joint_sum_bit_for_bit(kin: Kinematics)
         qs = rng.uniform(-7, 7, (n, 6))
         dqs = rng.uniform(-3, 3, (n, 6))
         dqs[:, rng.integers(0, 6)] = 0.0
-        joints, _, p_tcp = kin._chain(qs)
+        joints, p_tcp = kin._chain(qs)
         ref = np.zeros((n, 3))
         for i, (a, o) in enumerate(joints):
             r = p_tcp - o
