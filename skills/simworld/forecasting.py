@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from skills.cell.gripper import GRIPPER
-from skills.human import Insert, Pick, Place, Receive
+from skills.human import Insert, Pick, Place, ReachInto, Receive
 from skills.human.body import _pose, body_parts
 from skills.human.commands import HANDS
 from skills.motion.online import LOOKAHEAD_S
@@ -57,8 +57,9 @@ class _Hand:
 
 
 class CellForecast:
-    """``forecast(waypoints) -> cap or None`` for a :class:`skills.simworld.SimWorld` under
-    whole-body safety (see the module doc); ``forecasts``: every forecast made, in order."""
+    """``forecast(waypoints) -> cap or None`` for a cell under whole-body safety
+    (``world``: its :class:`skills.simworld.safety_setup.CellSafety`; see the module doc);
+    ``forecasts``: every forecast made, in order."""
 
     def __init__(self, world: Any) -> None:
         self.world = world
@@ -167,19 +168,20 @@ class CellForecast:
         """Where the person's running step puts each hand [m] (grasp points)."""
         world = self.world
         out: dict[str, NDArray[np.float64]] = {}
-        for h in world._humans:
-            for cmd in [h.command, *h.commands]:
-                hand = getattr(cmd, "hand", None)
-                if hand not in HANDS or hand in out:
-                    continue
-                if isinstance(cmd, Pick):
-                    body = cmd.part
-                    size = world.cell.part_types[body].size
-                    out[hand] = world.cell.part_position(body) + np.array([0.0, 0.0, 0.5 * size[2]])
-                elif isinstance(cmd, Place | Receive):
-                    out[hand] = np.asarray(cmd.position, dtype=float)
-                elif isinstance(cmd, Insert):
-                    out[hand] = world.cell.part_position(cmd.onto) + np.asarray(cmd.offset, dtype=float)
+        for cmd in world.person_commands():
+            hand = getattr(cmd, "hand", None)
+            if hand not in HANDS or hand in out:
+                continue
+            if isinstance(cmd, Pick):
+                body = cmd.part
+                size = world.cell.part_types[body].size
+                out[hand] = world.cell.part_position(body) + np.array([0.0, 0.0, 0.5 * size[2]])
+            elif isinstance(cmd, Place | Receive):
+                out[hand] = np.asarray(cmd.position, dtype=float)
+            elif isinstance(cmd, Insert):
+                out[hand] = world.cell.part_position(cmd.onto) + np.asarray(cmd.offset, dtype=float)
+            elif isinstance(cmd, ReachInto):
+                out[hand] = np.asarray(cmd.target, dtype=float)
         return out
 
     def bodies(self) -> list[BodyCapsule]:

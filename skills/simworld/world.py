@@ -22,7 +22,7 @@ Deviations for tests and the demo (``deviations=``, each happens once):
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
@@ -32,13 +32,10 @@ from knowledge.proposals import Action, engine_for
 from knowledge.state import ProcessState
 from skills.cell import CONTROL_PERIOD_S, Cell, ExecutionReport
 from skills.human import SimulatedHuman
-from skills.human.body import body_parts
 from skills.human.collision import HumanCollisionBodies
 from skills.human.pybullet_world import PyBulletWorld, create_human
 from skills.perception import Perception, observe_cell
 from skills.safety.monitor import WholeBodyMonitor
-from skills.safety.pfl import load_limits
-from skills.safety.separation import SsmParameters
 from skills.simworld.human_steps import HumanSteps
 from skills.simworld.layout import cell_layout, whole_body_layout
 from skills.simworld.parts import (
@@ -54,6 +51,7 @@ from skills.simworld.parts import (
 )
 from skills.simworld.proximity import CellProximity
 from skills.simworld.robot_steps import RobotSteps
+from skills.simworld.safety_setup import CELL_SSM, CellSafety, SampleSink
 from skills.spec import StepSpec
 from skills.world import FAILED, STOPPED, Job, Perceived
 
@@ -61,13 +59,6 @@ DEVIATIONS = ("grasp-fail", "human-other-part", "unknown-state", "human-idle")
 #: The cell's safety: the whole-body monitor (SSM and PFL per body region, ``docs/safety.md``),
 #: on unless ``safety=False`` (a robot alone, for tests of the motion itself).
 WHOLE_BODY = "whole-body"
-#: The constants of whole-body SSM in this cell: ISO 13855's approach speeds and intrusion distance,
-#: REFERENCE.md's uncertainties, and the reaction time of this executor: the body model is
-#: sensed at the start of a control period and the scale acts in the next (two periods, 16 ms).
-#: A real cell adds its sensor's latency here.
-CELL_SSM = SsmParameters(reaction_time=2 * CONTROL_PERIOD_S)
-#: Called with one audit record (a dict) per control period of robot motion (``--safety-samples``).
-SampleSink = Callable[[dict[str, Any]], None]
 
 
 class SimWorld(RobotSteps, HumanSteps):
@@ -114,25 +105,16 @@ class SimWorld(RobotSteps, HumanSteps):
         self._stopper = _StopMonitor()
         self.cell.monitors.append(self._stopper)
         self.monitor: WholeBodyMonitor | None = None
-        #: The person's capsules shown in the cell's window (whole-body safety with ``gui`` only;
-        #: distances are computed from :func:`body_parts` directly).
+        #: The person's capsules shown in the cell's window (whole-body safety with ``gui`` only).
         self.body: HumanCollisionBodies | None = None
         self.proximity: CellProximity | None = None
+        #: The person under the whole-body monitor (:mod:`skills.simworld.safety_setup`).
+        self.cell_safety: CellSafety | None = None
         if self.safety == WHOLE_BODY:
-            from skills.simworld.audit import AuditRecorder
-
-            if gui:
-                self.body = HumanCollisionBodies(self.cell.client, self.human, visible=True)
-            proximity = self.proximity = CellProximity(self.cell, lambda: body_parts(self.human),
-                                                       self._carried_bodies, lambda: sorted(self.human.held.values()))
-            recorder = AuditRecorder(self, safety_samples) if safety_samples is not None else None
-            self.monitor = WholeBodyMonitor(proximity, [p.name for p in body_parts(self.human)],
-                                            load_limits(), params=CELL_SSM, on_sample=recorder)
-            self.cell.monitors.append(self.monitor)
-            from skills.simworld.forecasting import CellForecast
-
-            # moves are planned at the speed this monitor will allow along them (docs/running.md)
-            self.cell.speed_forecast = CellForecast(self)
+            safety_set = self.cell_safety = CellSafety(
+                self.cell, self.human, self._carried_bodies, self._person_commands,
+                safety_samples=safety_samples, gui=gui, add_actor=False)
+            self.body, self.proximity, self.monitor = safety_set.body, safety_set.proximity, safety_set.monitor
         self.perception = Perception(self.model, surfaces=surfaces or None)
         #: Real-human mode (see :meth:`_poll_humans`); None: the simulated human acts at once.
         self.confirm = confirm
@@ -181,6 +163,10 @@ class SimWorld(RobotSteps, HumanSteps):
         """The bodies the robot carries now: the gripped one and those joined to it."""
         gripped = self.cell.held_part
         return [] if gripped is None else sorted(self._group(gripped))
+
+    def _person_commands(self) -> list[Any]:
+        """The commands of the person's running steps, each step's first and those after it."""
+        return [c for h in self._humans for c in [h.command, *h.commands]]
 
     def _robot_members(self) -> dict[str, str]:
         """The bodies joined to the one in the gripper (the cell reports that one itself)."""
@@ -260,5 +246,5 @@ class SimWorld(RobotSteps, HumanSteps):
         self._poll_humans()
 
 
-__all__ = ["CONTROL_PERIOD_S", "DEVIATIONS", "HUMAN_REACH_MARGIN_M", "HUMAN_STEP_TIMEOUT_S", "PERSON_FAILED",
-           "ROBOT_REACH_M", "SLOT_PITCH_M", "Confirm", "SimWorld"]
+__all__ = ["CELL_SSM", "CONTROL_PERIOD_S", "DEVIATIONS", "HUMAN_REACH_MARGIN_M", "HUMAN_STEP_TIMEOUT_S", "PERSON_FAILED",
+           "ROBOT_REACH_M", "SLOT_PITCH_M", "Confirm", "SampleSink", "SimWorld"]
