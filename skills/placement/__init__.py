@@ -69,9 +69,17 @@ from skills.placement.geometry import (
     Move,
     PlacementError,
 )
-from skills.placement.records import ContactMonitor, PartResult, RunResult
+from skills.placement.person import PlanPerson
+from skills.placement.records import (
+    ContactMonitor,
+    PartResult,
+    RunResult,
+    safety_line,
+    safety_totals,
+)
 from skills.placement.scene import PlanningScene
 from skills.placement.trials import MAX_ORDER_TRIES, execute_with_trials
+from skills.simworld.safety_setup import SampleSink
 
 __all__ = [
     "APPROACH_M",
@@ -84,6 +92,7 @@ __all__ = [
     "Move",
     "PartResult",
     "PlacementError",
+    "PlanPerson",
     "PlanningScene",
     "RunResult",
     "execute_plan",
@@ -94,15 +103,18 @@ __all__ = [
 
 def execute_plan(plan: Plan, seed: int = 0, gui: bool = False, reference: Reference | None = None,
                  use_meshes: bool = True, reorder: bool = True, tries: int = MAX_ORDER_TRIES,
-                 progress: Callable[[str], None] | None = None) -> RunResult:
+                 progress: Callable[[str], None] | None = None, person: PlanPerson | None = None) -> RunResult:
     """Assemble ``plan``'s product in a new cell and measure each part (see the module
     docstring); ``reorder``: the layout may reorder the steps and, when a step still fails, up
     to ``tries`` other orders are tried in scratch cells (:mod:`skills.placement.trials`),
-    ``progress`` told of each."""
+    ``progress`` told of each; ``person``: the person beside the robot under the whole-body
+    monitor (:mod:`skills.placement.person`; None: the robot alone)."""
     ref = reference if reference is not None else plan_reference(plan)
     if reorder:
-        return execute_with_trials(plan, ref, seed, gui=gui, use_meshes=use_meshes, tries=tries, progress=progress)
-    assembly = Assembly(plan, ref, np.random.default_rng(seed), gui=gui, use_meshes=use_meshes, reorder=reorder)
+        return execute_with_trials(plan, ref, seed, gui=gui, use_meshes=use_meshes, tries=tries, progress=progress,
+                                   person=person)
+    assembly = Assembly(plan, ref, np.random.default_rng(seed), gui=gui, use_meshes=use_meshes, reorder=reorder,
+                        person=person)
     try:
         return assembly.run()
     finally:
@@ -122,15 +134,21 @@ def write_log(result: RunResult, out_dir: Path) -> Path:
     lines.append(json.dumps({"record": "summary", "product": result.product, "parts": len(result.parts),
                              "fallen": result.fallen, "trajectories": len(result.trajectories),
                              "watched": result.watched, "knocked": result.knocked, "penetrating": result.penetrating,
-                             "robot_contacts": result.robot_contacts, "sim_time_s": round(result.sim_time_s, 3)}))
+                             "robot_contacts": result.robot_contacts, "sim_time_s": round(result.sim_time_s, 3),
+                             "safety": safety_totals(result.trajectories)}))
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path
 
 
-def run_plan_file(path: str | Path, seed: int, out_dir: Path, gui: bool = False) -> int:
+def run_plan_file(path: str | Path, seed: int, out_dir: Path, gui: bool = False, person: bool = False,
+                  safety_samples: SampleSink | None = None) -> int:
     """Run a ``kind: plan`` file in the simulated cell: 0 when the plan is the whole product, no
-    part fell, none was knocked and none penetrates another; 1 otherwise (an empty plan is not
-    run); 2 on bad input."""
+    part fell, none was knocked and none penetrates another, and (``person``: the person beside
+    the robot, :mod:`skills.placement.person`, as ``cobot run`` has it by default; False: the
+    robot alone) no control period broke a safety limit; 1
+    otherwise (an empty plan is not run); 2 on bad input.  ``safety_samples``: the whole-body
+    monitor's audit records of the kept run, one per control period (with ``person`` only; an
+    :class:`~skills.placement.records.AuditFile` keeps only the last run's, the one logged)."""
     from knowledge.plans.completeness import completeness_message
 
     try:
@@ -145,8 +163,10 @@ def run_plan_file(path: str | Path, seed: int, out_dir: Path, gui: bool = False)
         print(f"{path}: {incomplete}", file=sys.stderr)
         return 1
     result = execute_plan(plan, seed=seed, gui=gui, reference=reference,
-                          progress=lambda message: print(f"{path}: {message}", file=sys.stderr, flush=True))
+                          progress=lambda message: print(f"{path}: {message}", file=sys.stderr, flush=True),
+                          person=PlanPerson(seed=seed, safety_samples=safety_samples) if person else None)
     write_log(result, Path(out_dir))
+    totals = safety_totals(result.trajectories)
     for r in result.parts:
         print(f"{r.part}: {r.position_error_mm:.1f} mm, {r.orientation_error_deg:.1f} deg"
               + (" FALLEN" if r.fallen else "") + (f" ({r.note})" if r.note else ""), file=sys.stderr)
@@ -160,7 +180,14 @@ def run_plan_file(path: str | Path, seed: int, out_dir: Path, gui: bool = False)
               file=sys.stderr)
     for x in result.penetrating:
         print(f"{x['parts'][0]} and {x['parts'][1]}: PENETRATING by {x['depth_mm']} mm", file=sys.stderr)
+    if totals is not None:
+        print(safety_line(totals), file=sys.stderr)
     if incomplete:
         print(f"{path}: {incomplete}", file=sys.stderr)
+        return 1
+    if totals is not None and (totals["violations"] or totals["faults"]):
+        print(f"{path}: NOT SAFE: {totals['violations']} control period(s) above the allowed speed or contact "
+              f"force, {totals['faults']} monitor fault(s) (see the trajectory records' safety objects)",
+              file=sys.stderr)
         return 1
     return 1 if result.fallen or result.knocked or result.penetrating else 0

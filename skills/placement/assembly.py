@@ -44,8 +44,9 @@ class Assembly(Motions):
         self.cell.set_gripper(GRIPPER.max_gap)
         self._execute(self._plan_transfer(T_pre, q_now), part, "to-part")
         q_now, _ = self.cell.joint_state()
-        self._run(plan_path(np.array(self._ik_path(self._line(self.T_world_tcp(), T_grasp), q_now)),
-                            self.cell.limits, self.cell.kin), part, "approach-part")
+        wps = np.array(self._ik_path(self._line(self.T_world_tcp(), T_grasp), q_now))
+        limits, cap = self._safe_limits(wps)
+        self._run(plan_path(wps, limits, self.cell.kin), part, "approach-part", cap)
         ok, why = self._grasp(part)
         self.scene.remove(part)
         if not ok:

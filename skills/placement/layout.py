@@ -37,9 +37,11 @@ from skills.placement.geometry import (
     _R_from_xyzw,
     _rot,
 )
+from skills.placement.person import AssemblyWorker, PlanPerson, add_person
 from skills.placement.records import ContactMonitor, RunResult
 from skills.placement.scene import PlanningScene, _NoModel
 from skills.quiet import native_quiet
+from skills.simworld.safety_setup import CellSafety
 
 
 class Layout:
@@ -47,7 +49,7 @@ class Layout:
     parts in a row or a rack, and their boxes in the planning scene."""
 
     def __init__(self, plan: Plan, reference: Reference, rng: np.random.Generator, gui: bool = False,
-                 use_meshes: bool = True, reorder: bool = True):
+                 use_meshes: bool = True, reorder: bool = True, person: PlanPerson | None = None):
         self.plan = plan
         self.may_reorder = reorder
         self.reference = reference
@@ -69,6 +71,11 @@ class Layout:
         names.update({b: n for n, b in self.racks.items()})
         self.monitor = ContactMonitor(self.cell, names)
         self.cell.monitors.append(self.monitor)
+        #: The person beside the run and the whole-body monitor (None: the robot alone).
+        self.safety: CellSafety | None = None
+        self.worker: AssemblyWorker | None = None
+        if person is not None:
+            self.safety = add_person(self, person, gui=gui)
 
     # ------------------------------------------------------------------ scene
     def _geometry(self, name: str) -> PartGeometry:

@@ -12,7 +12,15 @@ from knowledge.plans.reference import (
     pose,
 )
 from skills.cell import GRIPPER, ExecutionReport
-from skills.motion import HOME_Q, IKError, MotionError, Trajectory, plan_path, plan_point_to_point
+from skills.motion import (
+    HOME_Q,
+    IKError,
+    Limits,
+    MotionError,
+    Trajectory,
+    plan_path,
+    plan_point_to_point,
+)
 from skills.placement.geometry import (
     _T,
     BESIDE_M,
@@ -37,6 +45,7 @@ from skills.placement.geometry import (
     _slerp,
 )
 from skills.placement.layout import Layout
+from skills.placement.records import trajectory_record
 
 
 class Motions(Layout):
@@ -77,15 +86,18 @@ class Motions(Layout):
             wps.append(q)
         return wps
 
-    def _run(self, traj: Trajectory, part: str, phase: str) -> ExecutionReport:
-        report = self.cell.execute(traj)
-        self.result.trajectories.append({
-            "record": "trajectory", "part": part, "phase": phase, "planner": report.planner,
-            "duration_s": round(report.duration_s, 4), "peak_velocity_ratio": round(report.peak_velocity_ratio, 4),
-            "peak_acceleration_ratio": round(report.peak_acceleration_ratio, 4),
-            "peak_tool_speed": round(report.peak_tool_speed, 4),
-            "max_tool_tracking_error_m": round(report.max_tool_tracking_error_m, 5)})
+    def _run(self, traj: Trajectory, part: str, phase: str, cap: float | None = None) -> ExecutionReport:
+        """Execute ``traj`` (planned at the tool-speed ``cap`` [m/s] that safety's forecast gave,
+        or None: at the cell's limit) and log its record."""
+        report = self.cell.drive(self.cell.execute_steps(traj, cap))
+        self.result.trajectories.append(trajectory_record(report, part, phase))
         return report
+
+    def _safe_limits(self, waypoints: F64) -> tuple[Limits, float | None]:
+        """The limits to plan a move through joint ``waypoints`` (n, 6) [rad] at: the cell's, with
+        the tool speed capped where the whole-body monitor's forecast allows less along them
+        (the person present, :mod:`skills.simworld.forecasting`), and that cap (None: the limit)."""
+        return self.cell._planning_limits(np.asarray(waypoints, dtype=float))
 
     def _line(self, T0: F64, T1: F64, n: int = LINE_POINTS) -> list[F64]:
         n = max(n, int(math.ceil(float(np.linalg.norm(T1[:3, 3] - T0[:3, 3])) / LINE_STEP_M)) + 1)
@@ -177,14 +189,17 @@ class Motions(Layout):
         for i, (m, phase) in enumerate(zip(moves, names, strict=True)):
             q_now, _ = self.cell.joint_state()
             if m.kind == "line":
-                traj = plan_path(np.array([q_now] + list(m.waypoints[1:])), self.cell.limits, self.cell.kin)
+                wps = np.array([q_now] + list(m.waypoints[1:]))
+                limits, cap = self._safe_limits(wps)
+                traj = plan_path(wps, limits, self.cell.kin)
             else:
-                traj = plan_point_to_point(q_now, m.waypoints[-1], self.cell.limits, self.cell.kin)
+                limits, cap = self._safe_limits(np.array([q_now, m.waypoints[-1]]))
+                traj = plan_point_to_point(q_now, m.waypoints[-1], limits, self.cell.kin)
             hit = self.scene.first_collision(traj.q, touch_parent=touch_parent_last and i == len(moves) - 1,
                                              held_may_touch=held_may_touch)
             if hit:
                 raise PlacementError(f"re-planned from the measured joints, the robot would touch {hit}")
-            self._run(traj, part, phase)
+            self._run(traj, part, phase, cap)
 
     # ------------------------------------------------------------------ gripping
     def _grasp(self, part: str) -> tuple[bool, str]:

@@ -15,12 +15,14 @@ retried: the order does not change where a plan puts a part.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from knowledge.plans import Plan, Reference
 from skills.placement.assembly import Assembly
+from skills.placement.person import PlanPerson
 from skills.placement.records import RunResult
 
 #: At most this many other orders are tried in a scratch cell.
@@ -28,8 +30,9 @@ MAX_ORDER_TRIES = 6
 
 
 def _run(plan: Plan, reference: Reference, seed: int, gui: bool, use_meshes: bool, reorder: bool,
-         stop_early: bool = False) -> RunResult:
-    assembly = Assembly(plan, reference, np.random.default_rng(seed), gui=gui, use_meshes=use_meshes, reorder=reorder)
+         stop_early: bool = False, person: PlanPerson | None = None) -> RunResult:
+    assembly = Assembly(plan, reference, np.random.default_rng(seed), gui=gui, use_meshes=use_meshes, reorder=reorder,
+                        person=person)
     try:
         return assembly.run(stop_early=stop_early)
     finally:
@@ -72,10 +75,11 @@ def candidate_orders(order: Sequence[str], failure: tuple[str, str, str], parent
 
 def execute_with_trials(plan: Plan, reference: Reference, seed: int = 0, gui: bool = False, use_meshes: bool = True,
                         tries: int = MAX_ORDER_TRIES,
-                        progress: Callable[[str], None] | None = None) -> RunResult:
+                        progress: Callable[[str], None] | None = None, person: PlanPerson | None = None) -> RunResult:
     """The plan run (with the layout's reordering); when a step fails, up to ``tries`` other
-    orders tried in scratch cells, the first that assembles taken (see the module docstring)."""
-    first = _run(plan, reference, seed, gui, use_meshes, reorder=True)
+    orders tried in scratch cells, the first that assembles taken (see the module docstring);
+    ``person``: the person beside every one of these runs (:mod:`skills.placement.person`)."""
+    first = _run(plan, reference, seed, gui, use_meshes, reorder=True, person=person)
     start = tuple(first.reordered["to"]) if first.reordered else tuple(plan.steps)
     failure = first_failure(first)
     if failure is None or tries <= 0:
@@ -91,10 +95,14 @@ def execute_with_trials(plan: Plan, reference: Reference, seed: int = 0, gui: bo
         seen.add(order)
         if progress is not None:
             progress(f"trying another order ({len(tried) + 1} of at most {tries}): {', '.join(order)}")
-        trial = _run(plan.with_(steps=order), reference, seed, False, use_meshes, reorder=False, stop_early=True)
+        # (a trial writes no audit records: only the run that is kept does)
+        scratch = None if person is None else dataclasses.replace(person, safety_samples=None)
+        trial = _run(plan.with_(steps=order), reference, seed, False, use_meshes, reorder=False, stop_early=True,
+                     person=scratch)
         if assembled(trial, order):
-            if gui:  # the trial was headless: the same run again, in the window
-                trial = _run(plan.with_(steps=order), reference, seed, True, use_meshes, reorder=False)
+            if gui or (person is not None and person.safety_samples is not None):
+                # the trial was headless, without audit records: the same run again, in the window, audited
+                trial = _run(plan.with_(steps=order), reference, seed, gui, use_meshes, reorder=False, person=person)
             trial.reordered = {
                 "record": "reordered", "from": list(plan.steps), "to": list(order),
                 "why": (f"in the {'cell' if first.reordered else 'plan'}'s order {failure[2]}; "

@@ -62,7 +62,8 @@ def test_the_transferred_stool_assembles(tmp_path):
     for leg, xyz in (("/stool/leg1", ("0", "0", "0.09")), ("/stool/leg2", ("-0.078", "0", "-0.045")),
                      ("/stool/leg3", ("0.078", "0", "-0.045"))):
         assert cobot("plan", "edit", str(plan), "adjust", leg, "--position", *xyz).returncode == 0
-    done = cobot("run", str(plan), "--seed", "0", "--out", str(tmp_path / "run"))
+    # the assembly itself, the robot alone (a plan run with the person: tests/trees/test_plan_safety.py)
+    done = cobot("run", str(plan), "--seed", "0", "--out", str(tmp_path / "run"), "--person", "away")
     records = [json.loads(line) for line in (tmp_path / "run" / "run.jsonl").read_text().splitlines()]
     parts = {r["part"]: r for r in records if r["record"] == "part"}
     assert sorted(parts) == ["/stool/leg1", "/stool/leg2", "/stool/leg3"]

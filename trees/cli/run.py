@@ -77,6 +77,11 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--safety-samples", metavar="FILE",
                    help="write one JSONL audit record per control period of robot motion (the cell's "
                         "whole-body safety monitor: distances, allowed speeds, modes)")
+    p.add_argument("--person", choices=("present", "away"), default="present",
+                   help="a plan (kind: plan) only: the person stands across the table and reaches towards "
+                        "the assembly, every move under the whole-body safety monitor (present, the default, "
+                        "as in recipe and policy runs, whose person does the human steps), or the robot "
+                        "works alone with no one for the monitor to see (away)")
     p.set_defaults(func=run)
 
 
@@ -99,13 +104,27 @@ def _plan_options(args: argparse.Namespace) -> None:
     (optionally) window; refuse the options that would do nothing there."""
     given = [option for option, used in (("--symbolic", args.symbolic), ("--deviate", bool(args.deviate)),
                                          ("--model", bool(args.model)),
-                                         ("--real-human", args.real_human),
-                                         ("--safety-samples", bool(getattr(args, "safety_samples", None))))
+                                         ("--real-human", args.real_human))
              if used]
     if given:
         raise UsageError([Diagnostic(given[0], 0, 0, "unused-option",
                                      f"{', '.join(given)}: a plan (kind: plan) is checked by execution in the "
-                                     "simulated cell, with --seed, --out and --gui only")])
+                                     "simulated cell, with --seed, --out, --gui, --person and --safety-samples only")])
+    if getattr(args, "safety_samples", None) and getattr(args, "person", "present") == "away":
+        raise UsageError([Diagnostic("--safety-samples", 0, 0, "unused-option",
+                                     "--safety-samples: with --person away there is no one for the whole-body "
+                                     "monitor to see and no audit record to write")])
+
+
+def _open_samples(args: argparse.Namespace, sink: Callable[[Path], Any]) -> Any:
+    """The ``--safety-samples`` sink opened for writing (None without the option)."""
+    if not getattr(args, "safety_samples", None):
+        return None
+    try:
+        return sink(Path(args.safety_samples))
+    except OSError as error:
+        raise UsageError([Diagnostic("--safety-samples", 0, 0, "bad-value",
+                                     f"{args.safety_samples}: cannot write: {error.strerror or error}")]) from None
 
 
 def make_world(model: Model, deviations: Sequence[str], *, symbolic: bool, seed: int, gui: bool,
@@ -203,14 +222,26 @@ def run_episode(args: argparse.Namespace, *, quiet: bool = False,
     kind = file_kind(args.file)
     if kind == "plan":
         _plan_options(args)
+    elif getattr(args, "person", "present") != "present":
+        raise UsageError([Diagnostic("--person", 0, 0, "unused-option",
+                                     "--person away: the person of a recipe or policy run does its human steps; "
+                                     "--person is for plans (kind: plan)")])
     out.mkdir(parents=True, exist_ok=True)
     if kind == "plan":  # a learned assembly plan: validation by execution in the simulated cell
         from skills.quiet import native_quiet
 
         with native_quiet():  # pybullet's build-time banner
             from skills.placement import run_plan_file
+            from skills.placement.records import AuditFile
 
-        return Episode(run_plan_file(args.file, seed=args.seed, out_dir=out, gui=args.gui))
+        audit = _open_samples(args, AuditFile)
+        try:
+            return Episode(run_plan_file(args.file, seed=args.seed, out_dir=out, gui=args.gui,
+                                         person=getattr(args, "person", "present") == "present",
+                                         safety_samples=audit))
+        finally:
+            if audit is not None:
+                audit.close()
     store = None
     known: list[str] = []
     tree: py_trees.behaviour.Behaviour
@@ -239,15 +270,9 @@ def run_episode(args: argparse.Namespace, *, quiet: bool = False,
         detail_branch(tree, getattr(args, "detail", None))
     if teacher is None:
         teacher = runner.make_teacher(args.teacher, model, sys.stdin, sys.stdout)
-    samples = None
-    if getattr(args, "safety_samples", None):
-        from skills.simworld.audit import JsonlSink
+    from skills.simworld.audit import JsonlSink
 
-        try:
-            samples = JsonlSink(Path(args.safety_samples))
-        except OSError as error:
-            raise UsageError([Diagnostic("--safety-samples", 0, 0, "bad-value",
-                                         f"{args.safety_samples}: cannot write: {error.strerror or error}")]) from None
+    samples = _open_samples(args, JsonlSink)
     try:
         world, name = make_world(model, args.deviate, symbolic=args.symbolic, seed=args.seed, gui=args.gui,
                                  known=known, patience_s=args.patience, real_human=args.real_human,
