@@ -20,8 +20,9 @@ REPO = Path(__file__).resolve().parents[2]
 @pytest.mark.parametrize("name", ["chair", "bench"])
 def test_cobot_run_plan(name, tmp_path):
     recipe = REPO / "recipes" / f"{name}.yaml"
-    done = subprocess.run([sys.executable, "-m", "trees.cli", "run", str(recipe), "--seed", "0", "--out", str(tmp_path)],
-                          cwd=REPO, capture_output=True, text=True, timeout=300)
+    # the assembly itself, the robot alone (a plan run with the person: tests/trees/test_plan_safety.py)
+    done = subprocess.run([sys.executable, "-m", "trees.cli", "run", str(recipe), "--seed", "0", "--out", str(tmp_path),
+                           "--person", "away"], cwd=REPO, capture_output=True, text=True, timeout=300)
     records = [json.loads(line) for line in (tmp_path / "run.jsonl").read_text().splitlines()]
     parts = [r for r in records if r["record"] == "part"]
     steps = list(read_plan(recipe).steps)
