@@ -121,6 +121,10 @@ class TimeScaler:
         inp.target_acceleration = [0.0]
         self._otg.update(inp, self._out)
         sigma_new = float(np.clip(self._out.new_velocity[0], 0.0, 1.0))
+        if sigma_new > max(target, self.sigma):
+            # never above the scale asked for: a rise that the new scale cuts short stops at
+            # once (ruckig's jerk-limited rise would run on above it for a few periods)
+            sigma_new = max(target, self.sigma)
         dsigma = (sigma_new - self.sigma) / self.period_s
         lo, hi = self._dsigma_bounds(self.tau, self.sigma)
         if lo <= hi:

@@ -91,6 +91,11 @@ STANDSTILL_POINT_SPEED = 0.005
 #: bound of the sample itself the point ran up to 10 % above it while it tightened (by up to
 #: P / t = 11 % a period near a clamped part, more than the 4 % of the planning fraction).
 CLAMP_SCALE_AHEAD_PERIODS = 2
+#: The scale also keeps a robot point within the clamping bound of a body part that is not
+#: clamped now but within this distance [m] of it: a part near a surface may come within the
+#: clamping gap while the robot stops (a hand reaching at 1.6 m/s covers 0.18 m in the 0.11 s
+#: of a stop from 0.2 m/s), and the bound then applies at once.
+CLAMP_ANTICIPATION_M = 0.5
 
 
 @dataclass
@@ -133,16 +138,32 @@ class RegionVerdict:
     allowed_speed: float
     ssm_speed: float
     pfl_speed: float
-    #: ``v_clamp`` [m/s] where the part could be clamped (None elsewhere), from the compression
-    #: ``compression_m`` [m] the robot has driven into it (0 out of contact).
+    #: ``v_clamp`` [m/s] where the part could be clamped (None elsewhere): the bound on the
+    #: robot point's approach component into the part, from the compression ``compression_m``
+    #: [m] the robot has driven into it (0 out of contact), the point's speed and the part's
+    #: approach speed ``human_approach_speed`` [m/s] (measured, or ISO 13855's K).
     clamp_speed: float | None
     compression_m: float
+    human_approach_speed: float
     speed_ratio: float
     contact_force_n: float | None
     contact_force_ratio: float | None
 
 
 Measure = Callable[[float, Any], Proximity]
+
+
+def speed_ratio(speed: float, allowed: float, approach: float = 0.0, clamp: float | None = None) -> float:
+    """A robot point's speed ratio: its speed over its part's allowed speed, and where the part
+    could be clamped (``clamp``: the bound on the approach component) also its approach speed
+    over that bound, the larger; a speed (or an approach) of at most
+    :data:`STANDSTILL_POINT_SPEED` counts as 0 (inf where the bound is 0 and it is faster)."""
+    if speed <= STANDSTILL_POINT_SPEED:
+        return 0.0
+    ratio = math.inf if allowed <= 0 else speed / allowed
+    if clamp is not None and approach > STANDSTILL_POINT_SPEED:
+        ratio = max(ratio, math.inf if clamp <= 0 else approach / clamp)
+    return ratio
 
 
 class WholeBodyMonitor:
@@ -178,6 +199,9 @@ class WholeBodyMonitor:
         #: Keep-out parts under a protective stop, with the time it began [s].
         self._stopped: dict[str, float] = {}
         self._compression: dict[str, float] = {}
+        #: Each part's time [s], distance [m] and robot approach speed [m/s] at the last sample,
+        #: for its own approach speed.
+        self._last: dict[str, tuple[float, float, float]] = {}
         #: Each part's approach speed [m/s] at the last sample (>= 0), for the compression.
         self._approach: dict[str, float] = {}
         self._traj = TrajectorySafety()
@@ -239,46 +263,75 @@ class WholeBodyMonitor:
             return "a negative mass or speed"
         return None
 
-    def allowed(self, r: RegionProximity, robot_mass: float,
-                compression_m: float = 0.0) -> tuple[float, float, float]:
-        """``(allowed, v_ssm, v_pfl)`` [m/s] for one body part, ``compression_m`` [m] the
-        compression the robot has driven into it (see :meth:`clamp_speed`)."""
-        return self._allowed(r, robot_mass, compression_m)[:3]
-
-    def _allowed(self, r: RegionProximity, robot_mass: float,
-                 compression_m: float) -> tuple[float, float, float, float | None]:
-        """:meth:`allowed`, with the clamping bound ``v_clamp`` it took (None: none applies)."""
+    def allowed(self, r: RegionProximity, robot_mass: float) -> tuple[float, float, float]:
+        """``(allowed, v_ssm, v_pfl)`` [m/s] for one body part: the allowed speed of its
+        nearest robot point, ``max(v_ssm, v_pfl)`` (where the part could be clamped the
+        point's approach component has its own bound, :meth:`approach_limit`)."""
         lim = self.limits[r.region]
         v_ssm = self.ssm.speed(r.distance, r.scaling_speed)
         v_pfl = 0.0 if lim.keep_out else lim.max_speed(robot_mass, r.clamped)
-        v_clamp = self.clamp_speed(r, compression_m)
-        allowed = max(v_ssm, v_pfl)
-        return (allowed if v_clamp is None else min(allowed, v_clamp)), v_ssm, v_pfl, v_clamp
+        return max(v_ssm, v_pfl), v_ssm, v_pfl
 
-    def scale_speed(self, r: RegionProximity, robot_mass: float, compression_m: float = 0.0) -> float:
+    def scale_speed(self, r: RegionProximity, robot_mass: float, compression_m: float = 0.0,
+                    person_speed: float = 0.0) -> float:
         """The speed [m/s] the scale is computed from for one body part (``f`` x it over the
         planned speed ``n``; before a keep-out part's hold): the allowed speed, where the part
-        could be clamped with the clamping bound two periods ahead in place of the sample's own
-        (module doc)."""
-        return self._steer(r, compression_m, *self.allowed(r, robot_mass, compression_m))
+        could be clamped at most the clamping bound two periods ahead (module doc)."""
+        return self._steer(r, compression_m, person_speed, *self.allowed(r, robot_mass))
 
-    def _steer(self, r: RegionProximity, compression_m: float, allowed: float, v_ssm: float,
-               v_pfl: float) -> float:
+    def _steer(self, r: RegionProximity, compression_m: float, person_speed: float, allowed: float,
+               v_ssm: float, v_pfl: float) -> float:
         ahead = self.clamp_speed(r, compression_m, CLAMP_SCALE_AHEAD_PERIODS * self.control_period,
-                                 commanded=True)
-        return allowed if ahead is None else min(max(v_ssm, v_pfl), ahead)
+                                 commanded=True, person_speed=person_speed, anticipate=True)
+        return allowed if ahead is None else min(allowed, ahead)
+
+    def _room(self, r: RegionProximity, compression_m: float, anticipate: bool = False) -> float | None:
+        """``max(d, 0) + F_qs / k - x`` [m] of a part that could be clamped (None for one that
+        cannot, or a keep-out part; ``anticipate``: of any part but a keep-out one, and of a
+        part not clamped now with what it would have if it were)."""
+        lim = self.limits[r.region]
+        if lim.keep_out or not (r.clamped or anticipate):
+            return None
+        return max(r.distance, 0.0) + lim.allowed_compression_m - max(compression_m, 0.0)
 
     def clamp_speed(self, r: RegionProximity, compression_m: float = 0.0, ahead_s: float = 0.0,
-                    commanded: bool = False) -> float | None:
-        """``v_clamp`` [m/s] of a part that could be clamped (None for one that cannot, or a
-        keep-out part): the robot point stops within the separation plus what is left of the
-        allowed compression, ``max(d, 0) + F_qs / k - x`` (module doc; ``ahead_s`` and
-        ``commanded`` as in :meth:`Ssm.stopping_speed`)."""
-        lim = self.limits[r.region]
-        if not r.clamped or lim.keep_out:
+                    commanded: bool = False, person_speed: float = 0.0,
+                    anticipate: bool = False) -> float | None:
+        """The clamping bound on the whole speed [m/s] of a point moving straight into a part
+        that could be clamped (None for one that cannot, or a keep-out part): it stops within
+        the separation, less the part's own travel at ``person_speed`` (down to contact), plus
+        what is left of the allowed compression, ``max(d - v_h (t + v/a), 0) + F_qs / k - x``
+        (module doc; ``ahead_s`` and ``commanded`` as in :meth:`Ssm.stopping_speed`).  What
+        the scale keeps to; ``anticipate``: also for a part that is not clamped now (it could be
+        by the time the robot stops: :data:`CLAMP_ANTICIPATION_M`)."""
+        if anticipate and not r.clamped and r.distance > CLAMP_ANTICIPATION_M:
             return None
-        room = max(r.distance, 0.0) + lim.allowed_compression_m - max(compression_m, 0.0)
-        return self.ssm.stopping_speed(room, r.scaling_speed, ahead_s, commanded)
+        room = self._room(r, compression_m, anticipate)
+        if room is None:
+            return None
+        return self.ssm.stopping_speed(room, r.scaling_speed, ahead_s, commanded, person_speed,
+                                       gap=max(r.distance, 0.0))
+
+    def approach_limit(self, r: RegionProximity, compression_m: float = 0.0,
+                       person_speed: float = 0.0) -> float | None:
+        """``v_clamp`` [m/s]: the bound on the approach component ``r.approach_speed`` of the
+        point nearest a part that could be clamped, at its measured speed ``r.speed``
+        (:meth:`Ssm.approach_limit`; None where no clamping bound applies)."""
+        room = self._room(r, compression_m)
+        if room is None:
+            return None
+        return self.ssm.approach_limit(room, r.speed, r.scaling_speed, person_speed, gap=max(r.distance, 0.0))
+
+    def person_speed(self, r: RegionProximity, t: float) -> float:
+        """The part's own approach speed towards its nearest robot point [m/s], ``>= 0``:
+        measured from the last sample (one control period before) as the rate at which the
+        distance closes less the robot point's share of it, ``-(d - d') / P - (u + u') / 2``
+        (``u``: the robot point's approach speed); ISO 13855's K (:func:`human_speed`) where
+        there is no such sample (the first period of a move, after a fault)."""
+        last = self._last.get(r.part)
+        if last is None or abs(t - last[0] - self.control_period) > 1e-6:
+            return human_speed(self.ssm.params, max(r.distance, 0.0))
+        return max(0.0, -(r.distance - last[1]) / self.control_period - 0.5 * (r.approach_speed + last[2]))
 
     def _decide(self, prox: Proximity) -> tuple[float, str, list[RegionVerdict]]:
         f = SPEED_PLANNING_FRACTION
@@ -287,10 +340,13 @@ class WholeBodyMonitor:
         scale = 1.0 if prox.tool_nominal_speed <= 0 else min(1.0, f * tool_limit / prox.tool_nominal_speed)
         slowed_by_ssm = False
         verdicts: list[RegionVerdict] = []
-        per_part: list[tuple[RegionProximity, float, float, float, float | None, float]] = []
+        per_part: list[tuple[RegionProximity, float, float, float, float | None, float, float]] = []
         # the compression driven into each part in contact: the approach speed integrated over
         # the contact's periods (trapezoids), the whole period in which the contact began included
+        person: dict[str, float] = {}
         for r in prox.regions:
+            person[r.part] = self.person_speed(r, prox.time_s)
+            self._last[r.part] = (prox.time_s, r.distance, r.approach_speed)
             v = max(r.approach_speed, 0.0)
             if r.distance > 0.0:
                 self._compression.pop(r.part, None)
@@ -300,7 +356,8 @@ class WholeBodyMonitor:
             self._approach[r.part] = v
         for r in sorted(prox.regions, key=lambda r: r.part):
             x = self._compression.get(r.part, 0.0)
-            allowed, v_ssm, v_pfl, v_clamp = self._allowed(r, m_r, x)
+            allowed, v_ssm, v_pfl = self.allowed(r, m_r)
+            v_clamp = self.approach_limit(r, x, person[r.part])
             lim = self.limits[r.region]
             # A protective stop for a keep-out part holds until it is clearly away again.
             if lim.keep_out:
@@ -314,17 +371,17 @@ class WholeBodyMonitor:
                     else:
                         del self._stopped[r.part]
             # the scale keeps the point within the clamping bound of the next sample too
-            steer = allowed if lim.keep_out else self._steer(r, x, allowed, v_ssm, v_pfl)
+            steer = allowed if lim.keep_out else self._steer(r, x, person[r.part], allowed, v_ssm, v_pfl)
             s = 1.0 if r.scaling_speed <= 0 else f * steer / r.scaling_speed
             if s < scale:
                 scale = s
                 slowed_by_ssm = v_ssm >= v_pfl
-            per_part.append((r, allowed, v_ssm, v_pfl, v_clamp, x))
+            per_part.append((r, allowed, v_ssm, v_pfl, v_clamp, x, person[r.part]))
         scale = max(0.0, min(1.0, scale))
         pfl = False
-        for r, allowed, v_ssm, v_pfl, v_clamp, x in per_part:
+        for r, allowed, v_ssm, v_pfl, v_clamp, x, v_h in per_part:
             lim = self.limits[r.region]
-            ratio = 0.0 if r.speed <= STANDSTILL_POINT_SPEED else (math.inf if allowed <= 0 else r.speed / allowed)
+            ratio = speed_ratio(r.speed, allowed, r.approach_speed, v_clamp)
             force = ratio_f = None
             if r.distance <= 0.0:
                 force = lim.contact_force(r.approach_speed, m_r, x if r.clamped else 0.0)
@@ -332,7 +389,7 @@ class WholeBodyMonitor:
                 ratio_f = math.inf if f_max <= 0 else force / f_max
             if not lim.keep_out and v_ssm < scale * r.nominal_speed and v_pfl > v_ssm:
                 pfl = True
-            verdicts.append(RegionVerdict(r.part, allowed, v_ssm, v_pfl, v_clamp, x,
+            verdicts.append(RegionVerdict(r.part, allowed, v_ssm, v_pfl, v_clamp, x, v_h,
                                           ratio, force, ratio_f))
         if scale <= 0.0:
             mode = "stopped"
@@ -373,5 +430,5 @@ class WholeBodyMonitor:
         tr.violations += int(violation)
 
 
-__all__ = ["CLAMP_SCALE_AHEAD_PERIODS", "MODES", "RegionVerdict", "Ssm", "TrajectorySafety", "WholeBodyMonitor",
-           "human_speed"]
+__all__ = ["CLAMP_ANTICIPATION_M", "CLAMP_SCALE_AHEAD_PERIODS", "MODES", "RegionVerdict", "Ssm", "TrajectorySafety", "WholeBodyMonitor",
+           "human_speed", "speed_ratio"]

@@ -62,7 +62,8 @@ class Ssm:
         far = total(p.human_speed_far)
         return max(far, p.human_speed_switch), p.human_speed_far
 
-    def stopping_speed(self, room: float, n: float, ahead_s: float = 0.0, commanded: bool = False) -> float:
+    def stopping_speed(self, room: float, n: float, ahead_s: float = 0.0, commanded: bool = False,
+                       person_speed: float = 0.0, gap: float | None = None) -> float:
         """The largest speed [m/s] from which a robot point whose planned speed at scale 1 is
         ``n`` [m/s] stops within ``room`` [m] (0 when ``room`` <= 0): the robot's own terms of
         the protective distance, ``v t + v^2 / (2 a) <= room`` with ``t = T_r + L + P`` and
@@ -73,17 +74,62 @@ class Ssm:
         scale's full braking time, ``v (t + 1 / scale_rate) <= room`` (SSM's bound beyond the
         planned speed, :meth:`speed`): the larger of the two holds (with ``n`` = 0 the latter).
         ``commanded``: the speed the scale may command (never more than ``n``): ``v*`` alone.
-        ``ahead_s`` [s]: that much more travel at ``v`` before the braking begins."""
+        ``ahead_s`` [s]: that much more travel at ``v`` before the braking begins.
+
+        ``person_speed`` [m/s]: the body part's own approach speed ``v_h`` (>= 0); its travel
+        during the reaction and the stop, ``v_h (t + v / a)``, uses up ``gap`` [m] (the
+        separation, part of ``room``; default all of it) but no more: beyond contact the part
+        pressing on is not a compression the robot drives.  So ``v t + v^2 / (2 a) <= max(gap -
+        v_h (t + v / a), 0) + room - gap`` (beyond ``n`` with ``1 / scale_rate`` for ``v / a``)."""
+        h = max(person_speed, 0.0)
+        g = room if gap is None else min(max(gap, 0.0), room)
+        rest = room - g  # what is left of the allowed compression
+        t = self.params.reaction_time + self.latency + self.control_period + ahead_s
+        t_full = t + 1.0 / self.scale_rate
+        full = (max(g - h * t_full, 0.0) + max(rest, 0.0)) / t_full
         if not room > 0.0:
             return 0.0
-        t = self.params.reaction_time + self.latency + self.control_period + ahead_s
-        full = room / (t + 1.0 / self.scale_rate)
         if not n > 0.0:
             return full
         a = self.scale_rate * n
-        # the positive root of v^2 / (2a) + t v - room = 0, written without cancellation
-        v = 2.0 * room / (t + math.sqrt(t * t + 2.0 * room / a))
+        # the larger of two roots: the person closing the gap within the stop (room - v_h (t +
+        # v/a)), and the gap closed at once (the compression left alone)
+        v = max(self._root(room - h * t, t + h / a, a), self._root(rest, t, a))
         return v if v <= n or commanded else max(v, full)
+
+    @staticmethod
+    def _root(c: float, b: float, a: float) -> float:
+        """The positive root of ``v^2 / (2a) + b v - c = 0`` (0 for ``c`` <= 0), written without
+        cancellation."""
+        if not c > 0.0:
+            return 0.0
+        return 2.0 * c / (b + math.sqrt(b * b + 2.0 * c / a))
+
+    def approach_limit(self, room: float, speed: float, n: float, person_speed: float,
+                       gap: float | None = None) -> float:
+        """The largest approach speed [m/s] (the robot point's speed component into a clamped
+        body part) from which the point stops within ``room`` [m], given its whole ``speed``
+        [m/s] (which sets the stopping time) and the part's approach speed ``person_speed``
+        (which uses up ``gap``, as in :meth:`stopping_speed`): the point brakes in ``T = v / a``
+        (``a = scale_rate n``; with ``n`` = 0 or a point faster than ``n`` the full
+        ``1 / scale_rate``), its approach component falling with its speed, so
+
+            v_n (t + T / 2) <= max(gap - v_h (t + T), 0) + room - gap,   t = T_r + L + P
+
+        (``t + T`` on the left with ``n`` = 0 or a point faster than ``n``).  0 where the right
+        side is used up.  With ``v_n = v`` (all of the speed into the part) the condition is
+        that of :meth:`stopping_speed`."""
+        h = max(person_speed, 0.0)
+        g = room if gap is None else min(max(gap, 0.0), room)
+        t = self.params.reaction_time + self.latency + self.control_period
+        v = max(speed, 0.0)
+        if n > 0.0 and v <= n:
+            stop = v / (self.scale_rate * n)
+            robot = t + 0.5 * stop
+        else:
+            stop = 1.0 / self.scale_rate
+            robot = t + stop
+        return max(0.0, (max(g - h * (t + stop), 0.0) + room - g) / robot)
 
     def speed(self, distance: float, n: float) -> float:
         """The largest speed [m/s] whose protective distance fits in ``distance`` [m] (0: none)."""

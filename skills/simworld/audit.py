@@ -111,6 +111,7 @@ class AuditRecorder:
                 "ssm_speed": _r(by_part[r.part].ssm_speed), "pfl_speed": _r(by_part[r.part].pfl_speed),
                 "approach_speed": _r(r.approach_speed), "compression_m": _r(by_part[r.part].compression_m),
                 "clamp_speed": _opt(by_part[r.part].clamp_speed),
+                "human_approach_speed": _r(by_part[r.part].human_approach_speed),
             } for r in prox.regions]
         self.sink(record)
 

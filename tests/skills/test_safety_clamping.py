@@ -1,8 +1,10 @@
-"""The clamping bound of the whole-body monitor: a robot point near a part that could be clamped
-may go only as fast as it can stop within the separation plus the part's allowed compression
-``F_qs / k``, ``v t + v^2 / (2a) <= max(d, 0) + F_qs / k - x``.  Hand-computed values, and a
-robot point driven period by period into a clamped lower arm by the executor's own time scaler
-at the speed the monitor allows, with the monitor's own compression model."""
+"""The clamping bound of the whole-body monitor: the approach component of a robot point near a
+part that could be clamped may be only as fast as the point can stop within the separation plus
+the part's allowed compression ``F_qs / k``, less the part's own travel towards it,
+``v_n (t + T/2) + v_h (t + T) <= max(d, 0) + F_qs / k - x``; the scale keeps the whole speed
+within it.  Hand-computed values, and a robot point driven period by period into a clamped
+lower arm by the executor's own time scaler at the speed the monitor allows, with the monitor's
+own compression model."""
 
 from __future__ import annotations
 
@@ -103,7 +105,8 @@ def test_at_the_limit_a_protective_stop():
         return _prox(t, _arm(d, 0.5, speed=v, approach=v))
 
     mon = _monitor(measure)
-    mon(0.0, None)
+    # no earlier sample: the arm's approach is taken as K, which closes the (0) gap, 4 mm left
+    assert mon(0.0, None) == pytest.approx(0.96 * _quadratic(0.004, 0.5, T + 2 * P) / 0.5)
     assert mon(0.008, None) > 0.0  # 1 mm: 3 mm left
     assert mon(0.016, None) > 0.0  # 3 mm: 1 mm left
     assert mon.scale == pytest.approx(0.96 * _quadratic(0.001, 0.5, T + 2 * P) / 0.5)
@@ -111,18 +114,27 @@ def test_at_the_limit_a_protective_stop():
     assert mon.trajectory_summary()["max_contact_force_ratio"] == pytest.approx(1.0)
 
 
-def test_the_bound_is_one_more_term_of_the_allowed_speed():
+def test_the_bound_caps_the_scale_and_bounds_the_approach_component():
     m_r = effective_robot_mass(PAYLOAD)
     v_pfl = LIMITS["lower_arm"].max_speed(m_r, clamped=True)  # 0.60 m/s
     mon = _monitor(lambda t, s: _prox(t, _arm(0.01, 1.0)))
-    scale = mon(0.0, None)
+    # the first sample has no earlier one to measure the arm's own approach from: ISO 13855's
+    # K = 2.0 m/s, whose travel in t + 2P = 88 ms (176 mm) closes the whole 10 mm gap: what is
+    # left is the 4 mm of compression
+    assert mon(0.0, None) == pytest.approx(0.96 * _quadratic(0.004, 1.0, T + 2 * P))
+    scale = mon(P, None)  # the arm stands still: v_h = 0
     v_clamp = _quadratic(0.014, 1.0)  # 10 mm + 4 mm
     assert v_clamp < v_pfl
+    assert mon.clamp_speed(_arm(0.01, 1.0)) == pytest.approx(v_clamp)
     allowed, v_ssm, pfl = mon.allowed(_arm(0.01, 1.0), m_r)
-    assert (allowed, pfl) == (pytest.approx(v_clamp), pytest.approx(v_pfl)) and v_ssm == 0.0
+    # the whole speed's allowed speed is SSM / PFL's; the clamping bound applies to the part of
+    # it that goes into the arm (a point at rest: stop time 0, v_n t <= room)
+    assert (allowed, pfl) == (pytest.approx(v_pfl), pytest.approx(v_pfl)) and v_ssm == 0.0
+    assert mon.approach_limit(_arm(0.01, 1.0)) == pytest.approx(0.014 / T)
     # the scale keeps the point within the bound two periods ahead (t + 2P): from one sample to
     # the next the room falls by a period's travel, at the first contact by up to one more
     assert scale == pytest.approx(0.96 * _quadratic(0.014, 1.0, T + 2 * P) / 1.0) and mon.mode == "pfl"
+    assert mon.trajectory_summary()["violations"] == 0
     # far from the part the bound no longer binds: SSM / PFL as before
     far = _arm(0.30, 1.0)
     assert mon.allowed(far, m_r)[0] == pytest.approx(max(mon.ssm.speed(0.30, 1.0), v_pfl))
@@ -131,13 +143,19 @@ def test_the_bound_is_one_more_term_of_the_allowed_speed():
         LIMITS["lower_arm"].max_speed(m_r))
 
 
-def _straight(n: float, length: float) -> Trajectory:
-    """A robot point moving at ``n`` [m/s] along a line, as a one-joint trajectory [m]."""
+def _straight(n: float, length: float, accel: float = 4.0) -> Trajectory:
+    """A robot point moving along a line from rest, at ``accel`` [m/s^2] up to ``n`` [m/s],
+    then at ``n``, as a one-joint trajectory [m]: a move of the cell starts at rest."""
+    t_a = n / accel
+
     def evaluate(ts):
         ts = np.asarray(ts, dtype=float)
-        return ((n * ts)[:, None], np.full((ts.size, 1), n), np.zeros((ts.size, 1)))
+        ramp = ts < t_a
+        s = np.where(ramp, 0.5 * accel * ts**2, 0.5 * accel * t_a**2 + n * (ts - t_a))
+        v = np.where(ramp, accel * ts, n)
+        return s[:, None], v[:, None], np.where(ramp, accel, 0.0)[:, None]
 
-    return Trajectory.from_evaluator("ruckig", length / n, evaluate, 0.0)
+    return Trajectory.from_evaluator("ruckig", t_a + (length - 0.5 * accel * t_a**2) / n, evaluate, 0.0)
 
 
 def _drive_into_clamped_arm(n: float, gap: float, periods: int = 500):
@@ -153,6 +171,10 @@ def _drive_into_clamped_arm(n: float, gap: float, periods: int = 500):
     limits = Limits((-10.0,), (10.0,), (10.0,), (1000.0,), (1e5,), 1.0)
     scaler = TimeScaler(_straight(n, gap + 0.05), limits, P, initial_scale=0.0,
                         scale_jerk=BRAKING_SCALE_JERK_LIMIT)
+    # one sample before the move, as at the end of the one before: the arm's own approach
+    # speed is measured (0) from the first period of this one on (without it, ISO 13855's K:
+    # a stop in the first period, test_the_bound_caps_the_scale_and_bounds_the_approach_component)
+    mon(-P, None)
     mon.start_trajectory()
     path, speeds = [], []
     for k in range(periods):

@@ -147,6 +147,7 @@ def test_pfl_cap_at_several_nominal_speeds(nominal):
     mon = _monitor(lambda t, s: _prox(t, hand, _region("head", "head", d=2.0, n=nominal), tool=0.1))
     clamp = mon.clamp_speed(hand, 0.0, 2 * 0.008, commanded=True)
     assert min(1.0, 0.96 * clamp / nominal) >= min(1.0, 0.96 * v_pfl / nominal)
+    mon(-0.008, None)  # (a sample before: the hand's own approach speed is measured, 0)
     scale = mon(0.0, None)
     assert scale == pytest.approx(min(1.0, 0.96 * v_pfl / nominal))
     assert mon.mode == ("pfl" if nominal * scale > mon.ssm.speed(0.30, nominal) else "free")

@@ -62,41 +62,59 @@ def _pfl(limits: dict, region: str, m_r: float, clamped: bool) -> float:
     return f / math.sqrt(mu * float(row["k_n_per_mm"]) * 1000.0)
 
 
-def _clamp(limits: dict, region: str, d: float, x: float, n: float, c: dict) -> float:
-    """The largest v from which a robot point stops before it compresses a clamped part beyond
-    F_qs / k: the root v* of v t + v^2 / (2 a) = max(d, 0) + F_qs / k - x, t = T_r + L + P,
-    a = rate * n; where v* > n the larger of v* and the bound with the full braking time,
-    v (t + 1/rate) <= ... (that bound alone for n = 0); 0 where the right side is <= 0."""
+def _clamp(limits: dict, region: str, d: float, x: float, v: float, n: float, v_h: float, c: dict) -> float:
+    """The bound on the approach component of a robot point at speed v near a clamped part:
+    v_n (t + T/2) <= max(d - v_h (t + T), 0) + F_qs / k - x with t = T_r + L + P, T = v / a,
+    a = rate * n (t + T on the left and T = 1/rate for n = 0 or v > n); 0 where the right side
+    is <= 0.  (The part's own travel closes at most the gap d.)"""
     row = limits[region]
-    room = max(d, 0.0) + float(row["f_quasi_static_n"]) / (float(row["k_n_per_mm"]) * 1000.0) - x
-    if room <= 0:
-        return 0.0
+    rest = float(row["f_quasi_static_n"]) / (float(row["k_n_per_mm"]) * 1000.0) - x
     t = c["reaction_time_s"] + c["braking_latency_s"] + c["control_period_s"]
-    full = room / (t + 1.0 / c["scale_rate_per_s"])
-    if n <= 0:
-        return full
-    a = c["scale_rate_per_s"] * n
-    v = a * (-t + math.sqrt(t * t + 2.0 * room / a))
-    return v if v <= n else max(v, full)
+    if n > 0 and v <= n:
+        stop = v / (c["scale_rate_per_s"] * n)
+        robot = t + stop / 2
+    else:
+        stop = 1.0 / c["scale_rate_per_s"]
+        robot = t + stop
+    return max(0.0, (max(max(d, 0.0) - v_h * (t + stop), 0.0) + rest) / robot)
 
 
-def _compressions(records: list, period: float):
+def _k(d: float, c: dict) -> float:
+    """ISO 13855's approach speed at distance d: 2.0 m/s up to 0.5 m, then down to 1.6 m/s
+    linearly over the band."""
+    beyond = min(max(d - c["human_speed_switch_m"], 0.0), c["human_speed_band_m"]) / c["human_speed_band_m"]
+    return c["human_speed_near_m_s"] + (c["human_speed_far_m_s"] - c["human_speed_near_m_s"]) * beyond
+
+
+def _compressions(records: list, c: dict):
     """Replays the compression of every body part over the records: 0 out of contact, else the
-    approach speed (>= 0) integrated by trapezoids from the sample before the contact on.
-    Yields (index, record, {part: compression})."""
+    approach speed (>= 0) integrated by trapezoids from the sample before the contact on; and
+    each part's own approach speed: from the sample one period before, the rate at which the
+    distance closes less the robot point's mean approach speed, >= 0 (K without such a sample).
+    Yields (index, record, {part: compression}, {part: approach speed of the part})."""
+    period = c["control_period_s"]
     x: dict = {}
     last: dict = {}
+    before: dict = {}
     for i, rec in enumerate(records):
         if rec["fault"] is not None:
             continue
+        v_h = {}
         for near in rec["nearest"]:
-            v = max(near["approach_speed"], 0.0)
-            if near["distance"] > 0:
-                x.pop(near["part"], None)
+            part, d, u = near["part"], near["distance"], near["approach_speed"]
+            prev = before.get(part)
+            if prev is None or abs(rec["t"] - prev[0] - period) > 1e-5:
+                v_h[part] = _k(max(d, 0.0), c)
             else:
-                x[near["part"]] = x.get(near["part"], 0.0) + 0.5 * (last.get(near["part"], v) + v) * period
-            last[near["part"]] = v
-        yield i, rec, dict(x)
+                v_h[part] = max(0.0, -(d - prev[1]) / period - (u + prev[2]) / 2)
+            before[part] = (rec["t"], d, u)
+            v = max(u, 0.0)
+            if d > 0:
+                x.pop(part, None)
+            else:
+                x[part] = x.get(part, 0.0) + 0.5 * (last.get(part, v) + v) * period
+            last[part] = v
+        yield i, rec, dict(x), v_h
 
 
 def _sub(u: list, v: list) -> list:
@@ -201,20 +219,31 @@ def test_an_auditor_recomputes_distances_and_allowed_speeds(tmp_path):
         clamped = 0
         distances = set(range(0, len(records), 100))  # (the distances too, at every 100th)
         sampled = set(distances)
-        for i, rec, x in _compressions(records, c["control_period_s"]):
+        measured = 0
+        for i, rec, x, v_h in _compressions(records, c):
             for near in rec["nearest"]:
                 assert near["compression_m"] == pytest.approx(x.get(near["part"], 0.0), abs=2e-6), near
+                # (the distances are rounded to 1 um: 1 um / 8 ms = 0.125 mm/s per sample)
+                assert near["human_approach_speed"] == pytest.approx(v_h[near["part"]], abs=3e-4), near
                 if not near["clamped"] or limits[near["region"]]["contact"] != "pfl":
                     assert near["clamp_speed"] is None, near
                     continue
                 clamped += 1
+                measured += int(v_h[near["part"]] < c["human_speed_far_m_s"])
+                if near["speed"] <= 0.005:
+                    # at rest (its ratio 0); its stopping time v / a is all rounding here (v and
+                    # n recorded to 1 um/s)
+                    continue
                 v_clamp = _clamp(limits, near["region"], near["distance"], x.get(near["part"], 0.0),
-                                 near["nominal_speed"], c)
-                assert near["clamp_speed"] == pytest.approx(v_clamp, abs=2e-5), near
-                assert near["allowed_speed"] <= v_clamp + 2e-5, near
+                                 near["speed"], near["nominal_speed"], v_h[near["part"]], c)
+                assert near["clamp_speed"] == pytest.approx(v_clamp, rel=1e-3, abs=1e-3), near
+                # the point's approach component within it
+                if near["approach_speed"] > 0.005:
+                    assert near["approach_speed"] <= near["clamp_speed"], near
                 if clamped % 25 == 1:  # the whole allowed speed below, on a share of them
                     sampled.add(i)
         assert clamped > 0  # the heater's hands at the fixture can be pinched
+        assert measured > 0  # (the parts' approach speeds measured, not only K)
         checked = 0
         for idx in sorted(sampled):
             rec = records[idx]
@@ -231,10 +260,11 @@ def test_an_auditor_recomputes_distances_and_allowed_speeds(tmp_path):
                 v_pfl = _pfl(limits, near["region"], m_r, near["clamped"])
                 assert near["ssm_speed"] == pytest.approx(v_ssm, abs=2e-5)
                 assert near["pfl_speed"] == pytest.approx(v_pfl, abs=2e-5)
-                v_clamp = near["clamp_speed"]  # (recomputed above)
-                allowed = max(v_ssm, v_pfl) if v_clamp is None else min(max(v_ssm, v_pfl), v_clamp)
+                # (the whole speed's; the approach component's clamping bound is checked above)
                 if near["allowed_speed"] > 0:  # (0 also after a keep-out stop's hysteresis)
-                    assert near["allowed_speed"] == pytest.approx(allowed, abs=2e-5)
+                    assert near["allowed_speed"] == pytest.approx(max(v_ssm, v_pfl), abs=2e-5)
+                if near["speed"] > 0.005:
+                    assert near["speed"] <= near["allowed_speed"], near
                 # the distance from the URDF's link frames, the robot's capsules and the part's
                 if near["distance"] >= 1.5 or idx not in distances:
                     continue
