@@ -49,7 +49,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from skills.safety.capsules import capsule_distances
-from skills.safety.monitor import WholeBodyMonitor
+from skills.safety.monitor import CLAMP_SCALE_AHEAD_PERIODS, WholeBodyMonitor
 from skills.safety.pfl import effective_robot_mass
 from skills.safety.separation import SPEED_PLANNING_FRACTION
 
@@ -123,20 +123,32 @@ def sustainable_speed(monitor: WholeBodyMonitor, region: str, distance: float, r
                       clamped: bool, top: float, tolerance: float = 1e-4) -> float:
     """The largest speed ``N`` <= ``top`` [m/s] at scale 1 of a robot point ``distance`` [m] from
     a body part of ``region`` at which the monitor's scale stays 1:
-    ``f max(v_ssm(distance, N), v_pfl) >= N`` (module doc); 0 for a keep-out region where SSM
-    allows no such speed."""
+    ``f max(v_ssm(distance, N), v_pfl) >= N`` (module doc), and where the part could be
+    clamped also ``f v_clamp(N) >= N``, the monitor's clamping bound two periods ahead for a
+    part at rest with nothing driven in (the forecast knows no body motion, so not the
+    monitor's bound for a part approaching fast); 0 for a keep-out region where SSM allows no
+    such speed."""
     f = SPEED_PLANNING_FRACTION
     lim = monitor.limits[region]
     v_pfl = 0.0 if lim.keep_out else lim.max_speed(robot_mass_kg, clamped)
+    bound = clamped and not lim.keep_out
+    gap = max(distance, 0.0)
+    ahead = CLAMP_SCALE_AHEAD_PERIODS * monitor.control_period
 
     def holds(n: float) -> bool:
-        return f * max(monitor.ssm.speed(distance, n), v_pfl) >= n
+        if f * max(monitor.ssm.speed(distance, n), v_pfl) < n:
+            return False
+        return not bound or f * monitor.ssm.stopping_speed(
+            gap + lim.allowed_compression_m, n, ahead, commanded=True, gap=gap) >= n
 
     if holds(top):
         return top
-    # holds(f v_pfl) by construction; SSM's speed grows with N (faster braking), but more
-    # slowly than N beyond the crossing: bisect for it.
+    # holds(f v_pfl) without the clamping bound (holds(0) in any case); SSM's speed and the
+    # clamping bound grow with N (faster braking), but more slowly than N beyond the
+    # crossing: bisect for it.
     lo, hi = min(f * v_pfl, top), top
+    if bound and not holds(lo):
+        lo, hi = 0.0, lo
     while hi - lo > tolerance:
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if holds(mid) else (lo, mid)

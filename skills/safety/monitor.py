@@ -92,10 +92,14 @@ STANDSTILL_POINT_SPEED = 0.005
 #: P / t = 11 % a period near a clamped part, more than the 4 % of the planning fraction).
 CLAMP_SCALE_AHEAD_PERIODS = 2
 #: The scale also keeps a robot point within the clamping bound of a body part that is not
-#: clamped now but within this distance [m] of it: a part near a surface may come within the
-#: clamping gap while the robot stops (a hand reaching at 1.6 m/s covers 0.18 m in the 0.11 s
-#: of a stop from 0.2 m/s), and the bound then applies at once.
+#: clamped now but within this distance [m] of it and approaching it at
+#: :data:`CLAMP_ANTICIPATION_SPEED` or faster: such a part may come within the clamping gap
+#: while the robot stops (a hand reaching at 1.6 m/s covers 0.18 m in the 0.11 s of a stop
+#: from 0.2 m/s), and the bound then applies at once.
 CLAMP_ANTICIPATION_M = 0.5
+#: [m/s]: a part this fast covers the cell's 3 cm clamping gap within the longest stop
+#: (``T_r + L + P + 1 / rate`` = 0.32 s); a slower one that is not clamped stays so meanwhile.
+CLAMP_ANTICIPATION_SPEED = 0.1
 
 
 @dataclass
@@ -282,7 +286,8 @@ class WholeBodyMonitor:
     def _steer(self, r: RegionProximity, compression_m: float, person_speed: float, allowed: float,
                v_ssm: float, v_pfl: float) -> float:
         ahead = self.clamp_speed(r, compression_m, CLAMP_SCALE_AHEAD_PERIODS * self.control_period,
-                                 commanded=True, person_speed=person_speed, anticipate=True)
+                                 commanded=True, person_speed=person_speed,
+                                 anticipate=person_speed >= CLAMP_ANTICIPATION_SPEED)
         return allowed if ahead is None else min(allowed, ahead)
 
     def _room(self, r: RegionProximity, compression_m: float, anticipate: bool = False) -> float | None:
@@ -430,5 +435,5 @@ class WholeBodyMonitor:
         tr.violations += int(violation)
 
 
-__all__ = ["CLAMP_ANTICIPATION_M", "CLAMP_SCALE_AHEAD_PERIODS", "MODES", "RegionVerdict", "Ssm", "TrajectorySafety", "WholeBodyMonitor",
+__all__ = ["CLAMP_ANTICIPATION_M", "CLAMP_ANTICIPATION_SPEED", "CLAMP_SCALE_AHEAD_PERIODS", "MODES", "RegionVerdict", "Ssm", "TrajectorySafety", "WholeBodyMonitor",
            "human_speed", "speed_ratio"]

@@ -40,21 +40,35 @@ def _hand(y: float = 0.0, clamped: bool = True) -> BodyCapsule:
     return BodyCapsule("left_hand", "hand", (0.2, y, 0.0), (0.2, y, 0.0), 0.05, clamped)
 
 
-def test_a_clamped_hand_near_the_path_sets_the_cap_at_its_quasi_static_speed() -> None:
+def _clamp_sustainable(room: float) -> float:
+    """The planned speed N whose clamping bound two periods ahead (t = 0.072 + 0.016 s,
+    a = 4 N) the scale keeps at 1: N / f (t + (N / f) / (2 a)) = room, N = room / (t / f +
+    1 / (8 f^2))."""
+    t = 0.016 + 0.048 + 0.008 + 0.016
+    return room / (t / F + 1.0 / (8.0 * F * F))
+
+
+def test_a_clamped_hand_near_the_path_sets_the_cap_at_its_clamping_bound() -> None:
     mon = _monitor()
     v = _hand_clamped_speed()
     assert v == pytest.approx(0.6738, abs=1e-4)
-    # 0.2 m - 0.05 m - 0.05 m: 0.1 m, well inside S_p at rest (0.422 m): PFL alone.
-    assert sustainable_speed(mon, "hand", 0.1, 14.2, True, 2.0) == pytest.approx(F * v, abs=1e-9)
+    # 0.2 m - 0.05 m - 0.05 m: 0.1 m, well inside S_p at rest (0.422 m): PFL, 0.96 x 0.674
+    # m/s, but the robot point must also stop within the 0.1 m and the hand's 1.9 mm
+    n = _clamp_sustainable(0.1 + 140.0 / 75_000.0)
+    assert n == pytest.approx(0.4482, abs=1e-4) and n < F * v
+    assert sustainable_speed(mon, "hand", 0.1, 14.2, True, 2.0) == pytest.approx(n, abs=1e-4)
     fc = forecast(mon, *_path(0.0), [0.05, 0.05], [_hand()], 0.0, 1.0)
-    assert fc.cap == pytest.approx(F * v / (1 + TRACKING_MARGIN), abs=1e-6)  # 0.5989 m/s
+    assert fc.cap == pytest.approx(n / (1 + TRACKING_MARGIN), abs=1e-4)  # 0.415 m/s
+    # 0.2 m farther: the quasi-static PFL speed sets it
+    assert sustainable_speed(mon, "hand", 0.3, 14.2, True, 2.0) == pytest.approx(F * v, abs=1e-9)
     assert (fc.part, fc.region) == ("left_hand", "hand")
     assert fc.distance == pytest.approx(0.2 - 0.05 - 0.05)
 
 
 def test_a_robot_point_that_moves_twice_as_far_halves_the_cap() -> None:
     mon = _monitor()
-    body = [BodyCapsule("left_hand", "hand", (0.2, 0.0, 0.7), (0.2, 0.0, 0.7), 0.05, True)]
+    # (0.2 m above the second capsule: the quasi-static PFL speed binds, not the clamping bound)
+    body = [BodyCapsule("left_hand", "hand", (0.2, 0.0, 1.0), (0.2, 0.0, 1.0), 0.05, True)]
     fc = forecast(mon, *_path(0.0, ratio=2.0), [0.05, 0.05], body, 0.0, 1.0)
     assert fc.cap == pytest.approx(F * _hand_clamped_speed() / (1 + TRACKING_MARGIN) / 2.0, abs=1e-6)
 
@@ -85,7 +99,7 @@ def test_a_keep_out_part_that_ssm_would_slow_the_capped_move_for_leaves_it_uncap
     assert F * mon.ssm.speed(0.5, 0.65) < 0.65
     fc = forecast(mon, *_path(0.0), [0.05, 0.05], [_hand(), neck], 0.0, 1.0)
     assert fc.cap is None and fc.part == "neck"
-    assert "SSM would slow a move capped at 0.599 m/s" in fc.why
+    assert "SSM would slow a move capped at 0.415 m/s" in fc.why  # (the hand's clamping bound)
 
 
 def test_bad_shapes_are_refused() -> None:
@@ -137,7 +151,8 @@ def test_along_a_capped_move_the_monitor_keeps_scale_1_near_every_force_limited_
     monitor measures it (nearest capsule points, their levers at the pose now applied to the
     planned velocities of the next 0.3 s, the 8 % margin): its scale stays 1 near every part with
     a force limit.  From end-point steps alone the cap was 0.477 m/s here and the chest's scale
-    fell to 0.96 (the gripper turns: its point nearest the chest moves faster than its axis)."""
+    fell to 0.96 (the gripper turns: its point nearest the chest moves faster than its axis).
+    The clamping bound of the hand on the table counts (``scale_speed``, the hand at rest)."""
     import dataclasses
 
     from knowledge.model import load_model
@@ -154,7 +169,9 @@ def test_along_a_capped_move_the_monitor_keeps_scale_1_near_every_force_limited_
         q0, _ = cell.joint_state()
         wps = np.array([q0, cell.ik_world(cell.tcp_target(np.array([0.6, 0.2, 0.12])), q0)])
         fc = w.cell.speed_forecast.forecast(wps)
-        assert fc.cap is not None and fc.part == "chest" and fc.cap < 0.477
+        # the left hand on the table 7 cm from the path: its clamping bound (the chest set the
+        # cap before the forecast knew the bound)
+        assert fc.cap is not None and fc.part == "left_hand" and fc.cap < 0.477
         traj = plan_path(wps, cell.limits.with_tool_speed(fc.cap), cell.kin)
         worst = math.inf
         for t in np.arange(0.0, traj.duration_s, 0.008):
