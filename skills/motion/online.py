@@ -126,7 +126,11 @@ class TimeScaler:
             # once (ruckig's jerk-limited rise would run on above it for a few periods)
             sigma_new = max(target, self.sigma)
         dsigma = (sigma_new - self.sigma) / self.period_s
+        # the bounds where the period starts and where it will about land (tau moves by about
+        # sigma P): a change of sigma within both rarely needs the halving below
         lo, hi = self._dsigma_bounds(self.tau, self.sigma)
+        lo2, hi2 = self._dsigma_bounds(min(self.tau + self.sigma * self.period_s, self.traj.duration_s), self.sigma)
+        lo, hi = max(lo, lo2), min(hi, hi2)
         if lo <= hi:
             dsigma = float(np.clip(dsigma, min(lo, 0.0), max(hi, 0.0)))
         else:
