@@ -14,6 +14,7 @@ person away (no one for the monitor to see), with their ratio.
     .venv/bin/python tools/bench_safety.py --jobs 2        # 200 episodes, two at a time
     .venv/bin/python tools/bench_safety.py --distances     # cost of the whole-body distances
     .venv/bin/python tools/bench_safety.py --actions       # seed 0: each action's time and modes
+    .venv/bin/python tools/bench_safety.py --braking       # the executor's stops against the braking model
 
 ``--distances`` runs the heater recipe once (seed 0) and, at every control period, times the
 cell's capsule distances (:class:`skills.simworld.proximity.CellProximity`) against the pybullet
@@ -267,6 +268,62 @@ def actions() -> int:
     return 0 if a["ok"] and b["ok"] else 1
 
 
+def braking() -> int:
+    """Protective stops on 12 planned UR10 moves (seeded random goals from the home pose),
+    commanded at 10 to 80 % of each from scale 1, 0.5 and 0.25 and run by the executor's time
+    scaler as the cell runs it under whole-body safety: the trajectory time run until the scale
+    is 0 against the monitor's braking model ``sigma0 L + sigma0^2 / (2 rate)``, with its
+    constant rate and with the rate the joint accelerations leave at the stop command,
+    ``min(rate, (a_max - |q''| sigma^2) / |q'|)`` over the look-ahead."""
+    from skills.motion.kinematics import Kinematics
+    from skills.motion.online import BRAKING_SCALE_JERK_LIMIT, LOOKAHEAD_S, TimeScaler
+    from skills.motion.planning import plan_point_to_point
+    from skills.safety.monitor import WholeBodyMonitor
+    from skills.safety.pfl import load_limits
+
+    kin = Kinematics(tcp_offset_m=GRIPPER.tcp_offset)
+    limits = kin.limits()
+    ssm = WholeBodyMonitor(lambda t, s: None, [], load_limits()).ssm
+    period = ssm.control_period
+    rng = np.random.default_rng(1)
+    home = np.array([0.0, -1.57, 1.57, -1.57, -1.57, 0.0])
+    rows: list[tuple[float, float, float]] = []  # (sigma0, ratio to the constant model, to the joint-limit one)
+    for _ in range(12):
+        goal = home + rng.uniform(-1.2, 1.2, 6) * np.array([1.5, 0.6, 0.8, 1.0, 1.0, 1.0])
+        traj = plan_point_to_point(home, goal, limits, kin)
+        for frac in (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8):
+            for s0 in (1.0, 0.5, 0.25):
+                sc = TimeScaler(traj, limits, period, initial_scale=s0, scale_jerk=BRAKING_SCALE_JERK_LIMIT)
+                while sc.tau < frac * traj.duration_s:
+                    sc.step(s0)
+                sigma0, tau0 = sc.sigma, sc.tau
+                taus = np.linspace(sc.tau, min(sc.tau + LOOKAHEAD_S, traj.duration_s), 9)
+                _, dq, ddq = traj.evaluate(taus)
+                room = (sc.a_max[None, :] - np.abs(ddq) * sigma0**2) / np.maximum(np.abs(dq), 1e-9)
+                rate = float(min(ssm.scale_rate, room.min()))
+                while sc.sigma > 0.0 and sc.tau < traj.duration_s - 1e-12:
+                    sc.step(0.0)
+                if sc.sigma > 0.0 or sigma0 < 0.05:  # the move ended first
+                    continue
+                run = sc.tau - tau0
+                const = sigma0 * ssm.latency + sigma0**2 / (2.0 * ssm.scale_rate)
+                joint = sigma0 * ssm.latency + sigma0**2 / (2.0 * rate) if rate > 0 else 0.0
+                rows.append((s0, run / const, run / joint if joint > 0 else float("nan")))
+    print(f"monitor's braking: latency {ssm.latency * 1e3:.0f} ms, the time scale falling at {ssm.scale_rate:.0f} /s")
+    print(f"{'from scale':>10s} {'stops':>6s} {'above the model':>16s} {'worst / model':>14s} "
+          f"{'worst / joint-limit model':>26s}")
+    for s0 in (1.0, 0.5, 0.25):
+        sel = [r for r in rows if r[0] == s0]
+        finite = [r[2] for r in sel if np.isfinite(r[2])] or [float("nan")]
+        print(f"{s0:10.2f} {len(sel):6d} {sum(r[1] > 1.0 for r in sel):16d} {max(r[1] for r in sel):14.2f} "
+              f"{max(finite):26.2f}")
+    zero = sum(not np.isfinite(r[2]) for r in rows)
+    print(f"{len(rows)} stops; {zero} where the joint limits leave no braking at the command (the move's own "
+          f"acceleration at its limit, |q''| counted whatever its sign); above the joint-limit model: "
+          f"{sum(r[2] > 1.0 for r in rows)}")
+    return 0
+
+
 def both_runs(seed: int) -> tuple[int, dict, dict, float]:
     """One episode: the person present, then away; with the CPU time both took [s]."""
     reach, deviate = seed % 2 == 1, seed % 3 == 2
@@ -285,7 +342,11 @@ def main(argv: list[str] | None = None) -> int:
                     help="time the whole-body distances per control period against the pybullet query")
     ap.add_argument("--actions", action="store_true",
                     help="seed 0: each action's time with the person present and away, and its modes")
+    ap.add_argument("--braking", action="store_true",
+                    help="protective stops of the executor against the monitor's braking model")
     args = ap.parse_args(argv)
+    if args.braking:
+        return braking()
     if args.distances:
         return distances()
     if args.actions:
