@@ -18,27 +18,33 @@ executor a speed scale in [0, 1].  For every body part ``i`` at distance ``d_i``
 - **PFL**: ``v_pfl,i`` from the body-region limits file, ``F / sqrt(mu k)`` with the robot's
   effective mass ``M/2 + payload``, the quasi-static force where the part could be clamped and
   the transient one elsewhere (:mod:`skills.safety.pfl`); 0 for head and neck (keep out);
-- **clamping**: where the part could be clamped, also ``v_clamp,i``, the largest speed from
-  which the robot point stops before it compresses the part beyond ``F_qs / k`` (quasi-static
-  limit over the region's spring constant), with the same braking as SSM:
+- **clamping**: where the part could be clamped, also ``v_clamp,i``, a bound on the robot
+  point's **approach component** ``v_n`` (its speed into the part; only that can compress
+  it): the point stops before it compresses the part beyond ``F_qs / k`` (quasi-static limit
+  over the region's spring constant), with the same braking as SSM and the part's own approach
+  speed ``v_h`` (:meth:`WholeBodyMonitor.person_speed`: measured from the last sample, ISO
+  13855's K without one), whose travel uses up the gap but not the compression:
 
-      v t + v^2 / (2 a) <= max(d_i, 0) + F_qs / k - x_i,   t = T_r + L + P
+      v_n (t + T / 2) <= max(d_i - v_h (t + T), 0) + F_qs / k - x_i,   t = T_r + L + P
 
-  (``x_i``: the compression already driven in, below; 0 out of contact; with ``n`` = 0
-  ``v (t + 1 / rate) <= ...`` as for SSM); a right side <= 0 is a protective stop
-  (:meth:`Ssm.stopping_speed`).  The scale keeps the point within it two periods ahead
-  (``t + 2P``, the root alone: the scale never commands more than ``n``): from one sample to
-  the next the right side falls by the period's travel, and at the first contact by up to one
-  period's more (the whole period counts as compression).  Without the bound the quasi-static
-  PFL speed (lower arm 0.60 m/s) would let the robot drive on into a clamped part once
-  touching it: ``k x`` passes 160 N at 4 mm, within one control period at that speed;
-- the **allowed speed** of the part is ``max(v_ssm(d_i), v_pfl,i)``, capped at ``v_clamp,i``
-  where the part could be clamped (SSM alone for keep-out parts); it applies to the robot
-  point nearest the part.  The scale is the least over the parts
-  of ``f allowed_i / n_i`` (``n_i``: the planned speed at scale 1 of the robot geometry near the
-  part, ``f`` = :data:`SPEED_PLANNING_FRACTION`; with the clamping bound two periods ahead,
-  :meth:`WholeBodyMonitor.scale_speed`), and of the tool speed limit over the tool's
-  planned speed.
+  (``T = v / a`` the stopping time at the point's measured speed ``v``; ``1 / rate``, and
+  ``t + T`` on the left, with ``n`` = 0 or a point faster than ``n``; ``x_i``: the compression
+  already driven in, below; 0 out of contact; :meth:`Ssm.approach_limit`).  The scale keeps the
+  whole speed within it (``v_n = v``, the closed-form root, :meth:`Ssm.stopping_speed`) two
+  periods ahead (``t + 2P``, the root alone: the scale never commands more than ``n``): from
+  one sample to the next the right side falls by the period's travel, and at the first contact
+  by up to one period's more (the whole period counts as compression); also for a part not
+  clamped yet within :data:`CLAMP_ANTICIPATION_M` that approaches at
+  :data:`CLAMP_ANTICIPATION_SPEED` or faster.  Without the bound the quasi-static PFL speed
+  (lower arm 0.60 m/s) would let the robot drive on into a clamped part once touching it:
+  ``k x`` passes 160 N at 4 mm, within one control period at that speed;
+- the **allowed speed** of the part is ``max(v_ssm(d_i), v_pfl,i)`` (SSM alone for keep-out
+  parts); it applies to the whole speed of the robot point nearest the part, and
+  ``v_clamp,i`` to its approach component (:func:`speed_ratio`).  The scale is the least over
+  the parts of ``f min(allowed_i, clamping bound ahead) / n_i`` (``n_i``: the planned speed at
+  scale 1 of the robot geometry near the part, ``f`` = :data:`SPEED_PLANNING_FRACTION`;
+  :meth:`WholeBodyMonitor.scale_speed`), and of the tool speed limit over the tool's planned
+  speed.
 
 Mode of a sample: ``stopped`` (scale 0), ``pfl`` (some part is nearer than SSM allows for the
 speed its nearest robot point is given: contact is possible and PFL bounds it),
@@ -55,7 +61,7 @@ driven into it since the contact began (``v_approach`` integrated by trapezoids 
 contact's periods, the whole period in which it began included): the force the robot exerts.
 The person is kinematic, so the physics engine does not measure it; a person closing a hand on a standing robot (a handover) is a contact without force.  A contact above the region's limit
 (quasi-static where clamped, transient elsewhere), any contact with a keep-out region, and any
-sample where a robot point moves faster than its part's allowed speed, is a violation.
+sample with a speed ratio above 1 (:func:`speed_ratio`), is a violation.
 """
 
 from __future__ import annotations

@@ -1,6 +1,8 @@
 """The protective separation distance of the whole-body monitor with the executor's own braking
-(:class:`Ssm`), and the speed from which a robot point stops within a given room
-(:meth:`Ssm.stopping_speed`, the monitor's clamping bound).  See :mod:`skills.safety.monitor`.
+(:class:`Ssm`), the speed from which a robot point stops within a given room
+(:meth:`Ssm.stopping_speed`, what the monitor's scale keeps to near a clamped part) and the
+bound on its approach component at a given speed (:meth:`Ssm.approach_limit`, the monitor's
+clamping bound).  See :mod:`skills.safety.monitor`.
 """
 
 from __future__ import annotations
