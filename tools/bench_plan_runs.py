@@ -44,6 +44,18 @@ def _causes(result: RunResult, incomplete: str | None) -> set[str]:
     return out
 
 
+def _ways_in(result: RunResult) -> str:
+    """Which way in (approach direction) and grasp each placed part used; "usual" for both usual."""
+    out = []
+    for p in result.parts:
+        if not p.way_in:
+            continue
+        way = p.way_in.replace("the usual way", "usual").replace(" from the usual way", "").replace("turned ", "")
+        held = [n for n in p.note.split("; ") if n.startswith("held ")]
+        out.append(f"{p.part.rsplit('/', 1)[1]} {way}" + (f" ({held[0]})" if held else ""))
+    return ", ".join(out) or "none placed"
+
+
 def _outcome(result: RunResult, incomplete: str | None) -> str:
     why = []
     if incomplete:
@@ -86,7 +98,8 @@ def main() -> int:
             if reorder and result.reordered:
                 changed += 1
             line.append(f"{name}: {outcome}" + (" [order changed]" if reorder and result.reordered else "")
-                        + (f" [{trials} other order(s) tried]" if reorder and trials else ""))
+                        + (f" [{trials} other order(s) tried]" if reorder and trials else "")
+                        + (f" [ways in: {_ways_in(result)}]" if reorder else ""))
         rng = np.random.default_rng(2000 + seed)  # the person's stream for the transfers
         for name, (ref, root, parts) in targets.items():
             moved, _ = transfer(plan, name, root, parts, target_reference=ref, source_reference=chair)

@@ -86,6 +86,7 @@ __all__ = [
     "PlacementError",
     "PlanningScene",
     "RunResult",
+    "boxes_message",
     "execute_plan",
     "run_plan_file",
     "write_log",
@@ -127,6 +128,20 @@ def write_log(result: RunResult, out_dir: Path) -> Path:
     return path
 
 
+def boxes_message(reference: Reference) -> str:
+    """One line when the product's real shapes are not found (the 3rdHand data folder is
+    missing, or meshes in it), so the cell uses plain boxes; else ""."""
+    from knowledge.demonstrations.data import ENV_VAR, data_dir
+    from knowledge.demonstrations.productfile import resolve_product
+
+    missing = sorted({g.mesh.name for g in reference.parts if g.mesh is not None and not g.mesh.is_file()})
+    study = resolve_product(reference.product_file or reference.product).study_reference
+    if not missing and not (study and reference.source == reference.product_file):
+        return ""
+    return (f"the 3rdHand data for the {reference.product} (its meshes and reference slots) is not in {data_dir()}: "
+            f"plain boxes and the product file's own slots are used (set ${ENV_VAR} to the data folder)")
+
+
 def run_plan_file(path: str | Path, seed: int, out_dir: Path, gui: bool = False) -> int:
     """Run a ``kind: plan`` file in the simulated cell: 0 when the plan is the whole product, no
     part fell, none was knocked and none penetrates another; 1 otherwise (an empty plan is not
@@ -144,6 +159,9 @@ def run_plan_file(path: str | Path, seed: int, out_dir: Path, gui: bool = False)
     if not plan.steps:
         print(f"{path}: {incomplete}", file=sys.stderr)
         return 1
+    boxes = boxes_message(reference)
+    if boxes:
+        print(f"{path}: {boxes}", file=sys.stderr)
     result = execute_plan(plan, seed=seed, gui=gui, reference=reference,
                           progress=lambda message: print(f"{path}: {message}", file=sys.stderr, flush=True))
     write_log(result, Path(out_dir))

@@ -18,18 +18,24 @@ from skills.placement.geometry import (
     _T,
     APPROACH_M,
     F64,
+    JOIN_CONTACT_M,
+    PRE_GRASP_M,
     RELEASE_SETTLE_S,
     RETREAT_M,
     SEAT_DEPTH_M,
     SEAT_MAX_M,
     SETTLE_S,
+    SIDE_GRASP_DEPTH_M,
+    TOP_GRASP_DEPTH_M,
+    Move,
     PlacementError,
+    _corners,
     _quat_xyzw,
     _rot,
 )
 from skills.placement.motions import Motions
 from skills.placement.records import PartResult, RunResult
-from skills.placement.watch import depth_m, knocked, penetrations
+from skills.placement.watch import depth_m, gap_m, knocked, penetrations
 
 
 class Assembly(Motions):
@@ -39,10 +45,9 @@ class Assembly(Motions):
     def place_step(self, c: Constraint) -> PartResult:
         part = c.child
         q_now, _ = self.cell.joint_state()
-        T_grasp = self._grasp_pose(part)
-        T_pre = _T(T_grasp[:3, :3], T_grasp[:3, 3] - T_grasp[:3, 2] * 0.12)  # back along the tool axis
+        T_grasp, to_part, grasp_note = self._plan_to_grasp(part, q_now)
         self.cell.set_gripper(GRIPPER.max_gap)
-        self._execute(self._plan_transfer(T_pre, q_now), part, "to-part")
+        self._execute(to_part, part, "to-part")
         q_now, _ = self.cell.joint_state()
         self._run(plan_path(np.array(self._ik_path(self._line(self.T_world_tcp(), T_grasp), q_now)),
                             self.cell.limits, self.cell.kin), part, "approach-part")
@@ -58,8 +63,15 @@ class Assembly(Motions):
         T_lift[2, 3] += 0.10
         q_now, _ = self.cell.joint_state()
         own_racks = tuple(n for n in self.racks if n.endswith(":" + part))  # it slides up out of its rack
+        z_part = self.T_world(part)[2, 3]
         self._execute(self._plan_moves([("line", T_lift)], q_now, held_may_touch=own_racks), part, "lift",
                       held_may_touch=own_racks)
+        rose = self.T_world(part)[2, 3] - z_part
+        if rose < 0.05:  # held, it did not come with the fingers (wedged in its rack)
+            self._release()
+            return PartResult(part, "", False, math.inf, math.inf, True,
+                              note=f"lifted 10 cm, '{part}' rose {1000 * rose:.0f} mm: stuck where it waited"
+                              + (f" ({grasp_note})" if grasp_note else ""))
         # choose the goal within the degrees of freedom: the first whose motions plan, verify and are collision-free
         T_parent = self.T_world_root if c.parent == self.plan.root else self.T_world(c.parent)
         R_tool = self.T_world_tcp()[:3, :3]
@@ -90,15 +102,67 @@ class Assembly(Motions):
                 continue
             phases = ["transfer"] * (len(moves) - len(finish)) + ["approach-slot", "insert"][-len(finish):]
             self._execute(moves, part, phases, touch_parent_last=True)
-            joined, slot = self._join(part, c.parent)
+            joined, slot, gap, points = self._join(part, c.parent)
             self._release()
             self._retreat(part)
             self._scene_part(part)
+            untouched = "" if joined or gap <= JOIN_CONTACT_M else \
+                f"not joined: not touching its parent ({1000 * gap:.1f} mm apart)"
             return PartResult(part, slot, joined, 0.0, 0.0, False, math.degrees(angle),
-                              note="" if not k else f"came in {side}", stopped_short_mm=1000.0 * short)
+                              note="; ".join(n for n in (grasp_note, f"came in {side}" if k else "", untouched) if n),
+                              stopped_short_mm=1000.0 * short, way_in=side, contact_mm=1000.0 * gap,
+                              contact_points=points)
         self._release()
         raise PlacementError(f"no goal of '{part}' within its degrees of freedom could be planned: " + "; ".join(errors)
                              + (f"; nor from {len(others)} other ways in (first: {others[0]})" if others else ""))
+
+    def _plan_to_grasp(self, part: str, q_now: F64) -> tuple[F64, list[Move], str]:
+        """The first grasp of ``part`` whose transfer to its pre-grasp pose plans, the usual one
+        first: a leg has one; a hanging child (the back) is held at its side edge nearest the
+        robot, else at its other side edge (when the back faces the robot both are as near,
+        and the first may be reached only over the parts already placed).  The pre-grasp pose
+        is PRE_GRASP_M back along the tool axis, else as far outside the part's box (where the
+        edge lies inside its box, the back being a trapezoid, the usual one can be too near the
+        box for any transfer to reach it).  Returns ``(T_world_tcp of the grasp, the transfer,
+        a note: "" for the usual grasp)``."""
+        c = next((c for c in self.plan.constraints if c.child == part), None)
+        edges = (False, True) if c is not None and self._hangs(c) else (False,)
+        errors = []
+        grasps: list[tuple[bool, F64]] = []
+        for other in edges:
+            try:
+                grasps.append((other, self._grasp_pose(part, other_edge=other)))
+            except PlacementError as error:
+                errors.append(("at its other side edge: " if other else "") + str(error))
+        depth = SIDE_GRASP_DEPTH_M if len(edges) > 1 else TOP_GRASP_DEPTH_M
+        # each edge from the usual distance first, then each from outside its box
+        tries = [(other, T, PRE_GRASP_M) for other, T in grasps]
+        tries += [(other, T, PRE_GRASP_M + inside) for other, T in grasps
+                  if (inside := self._inside_box_m(part, T, depth)) > 0.0]
+        for other, T_grasp, back in tries:
+            far = back > PRE_GRASP_M
+            T_pre = _T(T_grasp[:3, :3], T_grasp[:3, 3] - T_grasp[:3, 2] * back)
+            try:
+                moves = self._plan_transfer(T_pre, q_now)
+            except (MotionError, PlacementError) as error:
+                errors.append(("at its other side edge" if other else "")
+                              + (f"{', ' if other else ''}from {100 * back:.0f} cm" if far else "")
+                              + (": " if other or far else "") + str(error))
+                continue
+            note = ", ".join(n for n in ("at its other side edge" if other else "",
+                                         f"from {100 * back:.0f} cm out" if far else "") if n)
+            return T_grasp, moves, f"held {note}" if note else ""
+        raise PlacementError("; ".join(errors))
+
+    def _inside_box_m(self, part: str, T_grasp: F64, depth_m: float) -> float:
+        """How much farther than ``depth_m`` (the grasp's depth inside the part's edge) the
+        part's box reaches back along the tool's way in from the grasp [m]; under 5 mm: 0 (the
+        edge is the box's face)."""
+        T_part_world = np.linalg.inv(self.T_world(part))
+        z = T_part_world[:3, :3] @ T_grasp[:3, 2]  # the tool axis in the part's frame
+        p = T_part_world[:3, :3] @ T_grasp[:3, 3] + T_part_world[:3, 3]
+        reach = max(float(-z @ (corner - p)) for corner in _corners(self._geometry(part)))
+        return reach - depth_m if reach - depth_m > 0.005 else 0.0
 
     def _seat(self, c: Constraint, T_goal_part: F64, angle: float, hangs: bool) -> tuple[F64, float]:
         """Where the insert ends: the plan's pose, or, when the child would lie deeper in its
@@ -136,9 +200,24 @@ class Assembly(Motions):
             T[:3, 3] += back * s
             return T
 
+        def apart(T_world_part: F64) -> bool:
+            T_com = T_world_part @ _T(np.eye(3), self.com[c.child])
+            self.p.resetBasePositionAndOrientation(body, T_com[:3, 3].tolist(), _quat_xyzw(T_com[:3, :3]))
+            return gap_m(self.p, body, parent, JOIN_CONTACT_M)[0] > 0.0
+
         state = self.p.saveState()
         try:
             allowed = depth(T_parent @ T_slot) + SEAT_DEPTH_M
+            if apart(T_goal_part):  # short of its seat: on along the way in until it meets its parent
+                for back in ways_back:
+                    if apart(moved(back, -SEAT_MAX_M)):
+                        continue
+                    lo, hi = 0.0, SEAT_MAX_M  # apart at lo, touching at hi
+                    while hi - lo > 2e-4:
+                        mid = (lo + hi) / 2.0
+                        lo, hi = (mid, hi) if apart(moved(back, -mid)) else (lo, mid)
+                    return moved(back, -hi), -hi
+                return T_goal_part, 0.0
             if depth(T_goal_part) <= allowed:
                 return T_goal_part, 0.0
             for back in ways_back:
@@ -207,11 +286,17 @@ class Assembly(Motions):
             out.append((side, T_out, finish))
         return out
 
-    def _join(self, part: str, parent: str) -> tuple[bool, str]:
+    def _join(self, part: str, parent: str) -> tuple[bool, str, float, int]:
         """While the fingers still hold it: form the joint (a fixed constraint to the parent at
-        the pose where the child is) if ``part`` lies within the tolerance of a free reference slot."""
+        the pose where the child is) if ``part`` lies within the tolerance of a free reference
+        slot **and** touches its parent there (their collision shapes at most JOIN_CONTACT_M
+        apart, pybullet's closest points).  Returns ``(joined, slot, gap [m] (negative: overlap;
+        inf: farther than SEAT_MAX_M), the closest points within JOIN_CONTACT_M)``."""
         slot, pos_err, ori_err = self.slot_error(part)
-        if slot and pos_err <= self.reference.tolerance_position_m and ori_err <= self.reference.tolerance_orientation_deg:
+        gap = gap_m(self.p, self.ids[part], self.ids[parent], SEAT_MAX_M)[0]
+        points = gap_m(self.p, self.ids[part], self.ids[parent], JOIN_CONTACT_M)[1]
+        if (slot and pos_err <= self.reference.tolerance_position_m and ori_err <= self.reference.tolerance_orientation_deg
+                and gap <= JOIN_CONTACT_M):
             parent_id = self.ids[parent]
             ppos, porn = self.p.getBasePositionAndOrientation(parent_id)
             cpos, corn = self.p.getBasePositionAndOrientation(self.ids[part])
@@ -222,8 +307,8 @@ class Assembly(Motions):
                                           parentFrameOrientation=rorn, childFrameOrientation=[0, 0, 0, 1])
             self.p.changeConstraint(cid, maxForce=500.0)
             self._taken.add(slot)
-            return True, slot
-        return False, slot
+            return True, slot, gap, points
+        return False, slot, gap, points
 
     def slot_error(self, part: str) -> tuple[str, float, float]:
         """The nearest free reference slot for ``part``'s type: (slot, position [m], angle of y axes [deg])."""
@@ -275,6 +360,7 @@ class Assembly(Motions):
         self.cell.hold(SETTLE_S)
         # measure every placed part against the slot it took (or the nearest one)
         taken_by = {r.part: r.slot for r in self.result.parts}
+        parents = {c.child: c.parent for c in self.plan.constraints}
         for r in self.result.parts:
             if not math.isfinite(r.position_error_mm) and r.note:
                 continue
@@ -290,6 +376,9 @@ class Assembly(Motions):
             r.slot = slot.ref_id
             r.position_error_mm = 1000.0 * position_error_m(T_root_part, slot.matrix())
             r.orientation_error_deg = slot_rotation_error_deg(T_root_part, slot)
+            parent = parents.get(r.part)
+            if r.joined and parent in self.ids:  # still touching its parent after the cell settled
+                r.settled_contact_mm = 1000.0 * gap_m(self.p, self.ids[r.part], self.ids[parent], SEAT_MAX_M)[0]
             r.fallen = (r.position_error_mm > 1000.0 * self.reference.tolerance_position_m
                         or r.orientation_error_deg > self.reference.tolerance_orientation_deg)
         # last (it moves bodies for a query and back): parts inside each other beyond their design

@@ -40,6 +40,9 @@ TOP_GRASP_DEPTH_M = 0.045
 #: The back is held at its side edge, this far from its seat end [m], the TCP this far inside the edge [m].
 SIDE_GRASP_FROM_END_M = 0.10
 SIDE_GRASP_DEPTH_M = 0.045
+#: The open fingers come in to a grasp along the tool axis from this far back [m] (or as far
+#: outside the part's box, where the gripped edge lies inside it).
+PRE_GRASP_M = 0.12
 #: The ray that finds the back's edge starts this far outside its box [m].
 RAY_START_M = 0.05
 #: After the joint the open fingers back off along the tool axis by the first of these that
@@ -49,6 +52,10 @@ RETREAT_M = (0.12, 0.09, 0.07)
 #: (a real part meets its seat; it cannot be pushed through), moving back at most SEAT_MAX_M [m].
 SEAT_DEPTH_M = 0.001
 SEAT_MAX_M = 0.015
+#: A joint forms only where the child touches its parent: their collision shapes at most this
+#: far apart [m] (pybullet's closest points); an insert that ends short of it goes on along its
+#: way in until the child meets its parent (at most SEAT_MAX_M).
+JOIN_CONTACT_M = 0.001
 #: Horizontal clearance of a carried part from its parent's outline before it moves in [m].
 CLEARANCE_M = 0.03
 #: Sim time to settle after each release and at the end [s].

@@ -188,7 +188,7 @@ class Layout:
         keyed = [((self._conflicts(R, self.plan.steps), self._sideways(R), k), R) for k, R in enumerate(turns)]
         best = min(keyed, key=lambda x: x[0])
         self.reordered: dict[str, Any] | None = None
-        if best[0][0] == 0 or not self.may_reorder:
+        if best[0][:2] == (0, 0) or not self.may_reorder:
             return best[1]
         # no turn carries the plan's order out: the order that needs no carrying past a placed
         # part, within the plan's precedences, for each turn; the least change from the plan wins
@@ -198,11 +198,14 @@ class Layout:
             moved = sum(abs(i - self.plan.steps.index(s)) for i, s in enumerate(order))
             options.append(((self._conflicts(R, order), self._sideways(R), moved, k), R, order))
         key, R, order = min(options, key=lambda x: x[0])
-        if key[0] < best[0][0]:
+        if key[:2] < best[0][:2]:
+            why = (f"in the plan's order a part would be carried in past one placed before it "
+                   f"({best[0][0]} time(s) at the best turn of the seating)" if best[0][0] else
+                   "where the plan's order needs no part carried in past another, a hanging child would lie "
+                   "between the robot and the fixture or beyond it (out of reach of its grasps)")
             self.reordered = {"record": "reordered", "from": list(self.plan.steps), "to": list(order),
-                              "why": (f"in the plan's order a part would be carried in past one placed before it "
-                                      f"({best[0][0]} time(s) at the best turn of the seating); reordered far parts "
-                                      "first within the plan's precedences (a parent before its child)")}
+                              "why": why + "; reordered far parts first within the plan's precedences "
+                                           "(a parent before its child)"}
             self.plan = self.plan.with_(steps=tuple(order))
             return R
         return best[1]

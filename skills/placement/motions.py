@@ -215,10 +215,11 @@ class Motions(Layout):
         self.monitor.held = None
         self.scene.drop()
 
-    def _grasp_pose(self, part: str) -> F64:
+    def _grasp_pose(self, part: str, other_edge: bool = False) -> F64:
         """``T_world_tcp`` for picking ``part`` where it stands: a leg from above across its
         section below its free end; a hanging child (the back) at its side edge nearest the
-        robot, across its thickness, the edge found by a ray along the tool axis."""
+        robot (``other_edge``: the opposite one), across its thickness, the edge found by a ray
+        along the tool axis."""
         g = self._geometry(part)
         T = self.T_world(part)
         lo, hi = np.array(g.bbox_min_m), np.array(g.bbox_max_m)
@@ -227,6 +228,8 @@ class Motions(Layout):
             thin = int(np.argmin(hi - lo))
             across = 0 if thin == 2 else 2
             sign = 1.0 if T[0, across] < 0 else -1.0  # the end of this body axis nearest the robot
+            if other_edge:
+                sign = -sign
             z_tool = -sign * T[:3, across]
             centre = (lo + hi) / 2.0
             centre[1] = lo[1] + SIDE_GRASP_FROM_END_M

@@ -19,7 +19,11 @@ class PartResult:
     fallen: bool
     goal_rotation_deg: float = 0.0
     note: str = ""
-    stopped_short_mm: float = 0.0  #: how far before the plan's pose the insert met the parent (seating)
+    stopped_short_mm: float = 0.0  #: how far before the plan's pose the insert met the parent (negative: past it)
+    way_in: str = ""  #: the approach direction used ("the usual way", "turned 90 deg from the usual way", ...)
+    contact_mm: float = math.inf  #: at the join, how far apart child and parent were (negative: overlap)
+    contact_points: int = 0  #: pybullet's closest points within JOIN_CONTACT_M at the join
+    settled_contact_mm: float = math.inf  #: the same after the cell settled at the end
 
     def record(self) -> dict[str, Any]:
         def num(x: float) -> float | None:
@@ -29,7 +33,9 @@ class PartResult:
                 "position_error_mm": num(self.position_error_mm),
                 "orientation_error_deg": num(self.orientation_error_deg), "fallen": self.fallen,
                 "goal_rotation_deg": round(self.goal_rotation_deg, 1),
-                "stopped_short_mm": round(self.stopped_short_mm, 1), "note": self.note}
+                "stopped_short_mm": round(self.stopped_short_mm, 1), "way_in": self.way_in,
+                "contact_mm": num(self.contact_mm), "contact_points": self.contact_points,
+                "settled_contact_mm": num(self.settled_contact_mm), "note": self.note}
 
 
 @dataclass

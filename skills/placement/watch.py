@@ -76,6 +76,15 @@ def depth_m(p: Any, a: int, b: int) -> float:
     return max([-float(c[8]) for c in p.getClosestPoints(a, b, 0.0)] + [0.0])
 
 
+def gap_m(p: Any, a: int, b: int, within: float) -> tuple[float, int]:
+    """How far apart two bodies' collision shapes are [m] (negative: they overlap by that
+    much) and at how many of pybullet's closest points they lie within ``within`` of each
+    other; ``(inf, 0)`` when farther apart than ``within``.  pybullet's closest points ignore
+    the collision filter that lets a child pass through its parent."""
+    points = [float(c[8]) for c in p.getClosestPoints(a, b, within)]
+    return (min(points), len(points)) if points else (math.inf, 0)
+
+
 def penetrations(p: Any, ids: dict[str, int], allowed_m: dict[tuple[str, str], float] | None = None) -> list[Penetration]:
     """Every pair of part bodies that overlaps by more than :data:`PENETRATION_M`, or, for a
     joined pair of ``allowed_m`` (the depth at the slot, per sorted pair of names), by more than

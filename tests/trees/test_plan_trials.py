@@ -1,0 +1,52 @@
+"""``cobot run PLAN`` through the trial path (``skills.placement.trials``), headless, on the
+stool (boxes only, no 3rdHand data needed): a plan whose order the cell cannot carry out."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+
+LEG = """- child: /stool/{leg}
+  parent: /stool/seating
+  symbol: C{n}
+  position_m: [{x}, 0.0, {z}]
+  quaternion_wxyz: [0.0, 1.0, 0.0, 0.0]
+  dof:
+    translation_m: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    rotation_rpy_rad: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+"""
+
+
+def _plan(path: Path, legs: list[tuple[str, float, float]]) -> Path:
+    text = ("kind: plan\nversion: 1\nproduct: stool\nroot: /stool/seating\nparts:\n- name: /stool/seating\n  type: seating\n"
+            + "".join(f"- name: /stool/{leg}\n  type: leg\n" for leg, _, _ in legs)
+            + "constraints:\n" + "".join(LEG.format(leg=leg, n=n, x=x, z=z) for n, (leg, x, z) in enumerate(legs, 1))
+            + f"steps: [{', '.join('/stool/' + leg for leg, _, _ in legs)}]\n")
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_no_order_works_orders_tried_and_exit_1(tmp_path):
+    # leg2's pose is 1.5 m out from the seating, beyond the UR10's reach: no order can place it
+    plan = _plan(tmp_path / "stool.yaml", [("leg1", 0.0, 0.09), ("leg2", 0.0, -1.5), ("leg3", 0.07794, -0.045)])
+    out = tmp_path / "run"
+    done = subprocess.run([sys.executable, "-m", "trees.cli", "run", str(plan), "--seed", "0", "--out", str(out)],
+                          cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 1, done.stderr[-2000:]
+    assert "Traceback" not in done.stderr
+    records = [json.loads(line) for line in (out / "run.jsonl").read_text().splitlines()]
+    tried = [r for r in records if r["record"] == "orders-tried"]
+    assert len(tried) == 1 and tried[0]["orders"], records[-1]
+    orders = [t["order"] for t in tried[0]["orders"]]
+    assert ["/stool/leg2", "/stool/leg1", "/stool/leg3"] in orders  # the failed leg tried first
+    assert all(sorted(o) == ["/stool/leg1", "/stool/leg2", "/stool/leg3"] for o in orders)
+    assert all("/stool/leg2 could not be placed" in t["result"] for t in tried[0]["orders"])
+    assert "other order(s) tried, none assembles" in done.stderr and "trying another order (1 of at most 6)" in done.stderr
+    parts = {r["part"]: r for r in records if r["record"] == "part"}
+    assert parts["/stool/leg2"]["joined"] is False and parts["/stool/leg2"]["position_error_mm"] is None
+    assert parts["/stool/leg1"]["joined"] and parts["/stool/leg3"]["joined"]  # the others are placed, by contact
+    assert parts["/stool/leg1"]["contact_points"] > 0 and parts["/stool/leg1"]["contact_mm"] <= 1.0
