@@ -18,6 +18,7 @@ from skills.placement.watch import (
     JOINED_PENETRATION_M,
     PENETRATION_M,
     depth_m,
+    gap_m,
     knocked,
     penetrations,
 )
@@ -57,6 +58,12 @@ def test_penetration_is_measured_between_parts_even_when_they_do_not_collide():
         assert PENETRATION_M < 0.005
         assert penetrations(p, ids, {("/a", "/b"): 0.005 - JOINED_PENETRATION_M + 1e-4}) == []
         assert penetrations(p, ids, {("/a", "/b"): 0.005 - JOINED_PENETRATION_M - 1e-3}) == [found]
+        # the contact a join needs: closest points through the filter, signed (negative: overlap)
+        gap, points = gap_m(p, ids["/a"], ids["/b"], 0.001)
+        assert gap == pytest.approx(-0.005, abs=1e-4) and points > 0
+        p.resetBasePositionAndOrientation(ids["/b"], [0.104, 0, 0], [0, 0, 0, 1])
+        assert gap_m(p, ids["/a"], ids["/b"], 0.01)[0] == pytest.approx(0.004, abs=1e-4)
+        assert gap_m(p, ids["/a"], ids["/b"], 0.001) == (math.inf, 0)  # 4 mm apart: not touching
     finally:
         p.disconnect()
 
@@ -119,3 +126,44 @@ def test_an_order_the_cell_cannot_carry_out_is_resorted_within_the_precedences()
             if layout._conflicts(R, steps) == 0:
                 assert order == list(steps)  # a feasible order is kept
     assert blocked > 0
+
+
+def test_the_seating_is_turned_with_the_back_at_a_side_when_reordering_allows():
+    """Where only the turns that put the back between the robot and the fixture (or beyond it)
+    carry the plan's order out, the steps are reordered at a turn with the back at a side."""
+    from knowledge.demonstrations.productfile import resolve_product
+    from knowledge.plans import Constraint, Dof, Part, Plan
+    from knowledge.plans.reference import reference_of
+    from skills.placement.layout import Layout
+
+    free_y = Dof(rotation_rpy_rad=(0.0, 0.0, -math.pi, math.pi, 0.0, 0.0))
+    corners = {"/chair/leg1": (0.11, -0.11), "/chair/leg2": (-0.11, 0.11), "/chair/leg3": (-0.11, -0.11),
+               "/chair/leg4": (0.11, 0.11)}
+    cons = [Constraint(n, "/chair/seating", (x, 0.0, z), (0.0, 1.0, 0.0, 0.0), free_y) for n, (x, z) in corners.items()]
+    cons.append(Constraint("/chair/back", "/chair/seating", (0.0, 0.0, 0.125), (1.0, 0.0, 0.0, 0.0)))
+    parts = (Part("/chair/seating", "seating"),) + tuple(Part(n, "leg") for n in sorted(corners)) + (
+        Part("/chair/back", "back"),)
+    layout = Layout.__new__(Layout)  # the ordering logic only: no cell
+    layout.reference = reference_of(resolve_product("chair"))
+    layout.geometry = {g.name: g for g in layout.reference.parts}
+    flipped = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]])
+    turns = [np.array([[math.cos(k * math.pi / 2), -math.sin(k * math.pi / 2), 0.0],
+                       [math.sin(k * math.pi / 2), math.cos(k * math.pi / 2), 0.0], [0.0, 0.0, 1.0]]) @ flipped
+             for k in range(4)]
+    cases = 0
+    for legs in itertools.permutations(sorted(corners)):
+        steps = (*legs, "/chair/back")
+        plan = Plan("chair", "/chair/seating", parts, tuple(sorted(cons, key=lambda c: c.child)), steps)
+        layout.plan = plan
+        best = min((layout._conflicts(R, steps), layout._sideways(R)) for R in turns)
+        layout.may_reorder = True
+        R = layout._choose_root_orientation()
+        if best != (0, 1):
+            continue
+        cases += 1
+        assert layout._sideways(R) == 0 and layout._conflicts(R, layout.plan.steps) == 0
+        assert layout.reordered is not None and layout.reordered["to"] == list(layout.plan.steps) != list(steps)
+        assert "between the robot and the fixture" in layout.reordered["why"]
+        layout.plan, layout.may_reorder = plan, False  # the plan's order as it is: that turn stays
+        assert layout._sideways(layout._choose_root_orientation()) == 1 and layout.reordered is None
+    assert cases > 0

@@ -8,12 +8,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 REPO = Path(__file__).resolve().parents[2]
 
 LEG = """- child: /stool/{leg}
   parent: /stool/seating
   symbol: C{n}
-  position_m: [{x}, 0.0, {z}]
+  position_m: [{x}, {y}, {z}]
   quaternion_wxyz: [0.0, 1.0, 0.0, 0.0]
   dof:
     translation_m: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
@@ -21,18 +23,20 @@ LEG = """- child: /stool/{leg}
 """
 
 
-def _plan(path: Path, legs: list[tuple[str, float, float]]) -> Path:
+def _plan(path: Path, legs: list[tuple[str, float, float, float]]) -> Path:
     text = ("kind: plan\nversion: 1\nproduct: stool\nroot: /stool/seating\nparts:\n- name: /stool/seating\n  type: seating\n"
-            + "".join(f"- name: /stool/{leg}\n  type: leg\n" for leg, _, _ in legs)
-            + "constraints:\n" + "".join(LEG.format(leg=leg, n=n, x=x, z=z) for n, (leg, x, z) in enumerate(legs, 1))
-            + f"steps: [{', '.join('/stool/' + leg for leg, _, _ in legs)}]\n")
+            + "".join(f"- name: /stool/{leg}\n  type: leg\n" for leg, *_ in legs)
+            + "constraints:\n" + "".join(LEG.format(leg=leg, n=n, x=x, y=y, z=z) for n, (leg, x, y, z) in enumerate(legs, 1))
+            + f"steps: [{', '.join('/stool/' + leg for leg, *_ in legs)}]\n")
     path.write_text(text, encoding="utf-8")
     return path
 
 
 def test_no_order_works_orders_tried_and_exit_1(tmp_path):
-    # leg2's pose is 1.5 m out from the seating, beyond the UR10's reach: no order can place it
-    plan = _plan(tmp_path / "stool.yaml", [("leg1", 0.0, 0.09), ("leg2", 0.0, -1.5), ("leg3", 0.07794, -0.045)])
+    # leg2's pose is 1.5 m out from the seating, beyond the UR10's reach: no order can place it;
+    # leg3's pose leaves it 6 mm short of the seat: the insert goes on until it touches
+    plan = _plan(tmp_path / "stool.yaml", [("leg1", 0.0, 0.0, 0.09), ("leg2", 0.0, 0.0, -1.5),
+                                           ("leg3", 0.07794, -0.006, -0.045)])
     out = tmp_path / "run"
     done = subprocess.run([sys.executable, "-m", "trees.cli", "run", str(plan), "--seed", "0", "--out", str(out)],
                           cwd=REPO, capture_output=True, text=True, timeout=300)
@@ -49,4 +53,8 @@ def test_no_order_works_orders_tried_and_exit_1(tmp_path):
     parts = {r["part"]: r for r in records if r["record"] == "part"}
     assert parts["/stool/leg2"]["joined"] is False and parts["/stool/leg2"]["position_error_mm"] is None
     assert parts["/stool/leg1"]["joined"] and parts["/stool/leg3"]["joined"]  # the others are placed, by contact
-    assert parts["/stool/leg1"]["contact_points"] > 0 and parts["/stool/leg1"]["contact_mm"] <= 1.0
+    for leg in ("/stool/leg1", "/stool/leg3"):
+        assert parts[leg]["contact_points"] > 0 and parts[leg]["contact_mm"] <= 1.0
+        assert parts[leg]["settled_contact_mm"] <= 1.0 and parts[leg]["way_in"] == "the usual way"
+    assert parts["/stool/leg3"]["stopped_short_mm"] == pytest.approx(-6.0, abs=1.0)  # on past the plan's pose
+    assert abs(parts["/stool/leg1"]["stopped_short_mm"]) <= 0.5  # at its slot: face on face, at most nudged on
