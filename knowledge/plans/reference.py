@@ -29,7 +29,7 @@ import numpy as np
 
 from knowledge.demonstrations import data
 from knowledge.demonstrations.geometry import FloatArray, make_pose, quat_to_matrix
-from knowledge.demonstrations.productfile import ProductData, Symmetry, resolve_product
+from knowledge.demonstrations.productfile import ProductData, ProductSlot, Symmetry, resolve_product
 from knowledge.errors import Diagnostic
 from knowledge.plans.plan import Dof, Plan, PlanError, normalised, to_python
 from knowledge.yamlio import YNode, load_file
@@ -52,15 +52,45 @@ class PartGeometry:
 
 @dataclass(frozen=True)
 class Slot:
-    """A reference constraint: ``child_type`` at ``T_parent_child`` on ``parent``."""
+    """A reference constraint: ``child_type`` at ``T_parent_child`` on ``parent``; the product
+    file's slot (:class:`~knowledge.demonstrations.productfile.ProductSlot`, its degrees of
+    freedom as ranges) with the child's declared symmetries; its :class:`Dof` is derived."""
 
-    ref_id: str
-    parent: str
-    child_type: str
-    position_m: tuple[float, float, float]
-    quaternion_wxyz: tuple[float, float, float, float]
-    dof: Dof
+    spec: ProductSlot
     symmetries: tuple[Symmetry, ...] = ()  #: the child's declared symmetries (product file)
+
+    @classmethod
+    def of(cls, ref_id: str, parent: str, child_type: str, position_m: tuple[float, float, float],
+           quaternion_wxyz: tuple[float, float, float, float], dof: Dof | None = None,
+           symmetries: tuple[Symmetry, ...] = ()) -> Slot:
+        """A slot from its fields (the study's data file, tests)."""
+        d = dof if dof is not None else Dof()
+        return cls(ProductSlot(ref_id, parent, child_type, tuple(position_m), tuple(quaternion_wxyz),  # type: ignore[arg-type]
+                               d.translation_m, d.rotation_rpy_rad), tuple(symmetries))
+
+    @property
+    def ref_id(self) -> str:
+        return self.spec.id
+
+    @property
+    def parent(self) -> str:
+        return self.spec.parent
+
+    @property
+    def child_type(self) -> str:
+        return self.spec.child_type
+
+    @property
+    def position_m(self) -> tuple[float, float, float]:
+        return self.spec.position_m
+
+    @property
+    def quaternion_wxyz(self) -> tuple[float, float, float, float]:
+        return self.spec.quaternion_wxyz
+
+    @property
+    def dof(self) -> Dof:
+        return Dof(self.spec.dof_translation_m, self.spec.dof_rotation_rpy_rad)
 
     def matrix(self) -> FloatArray:
         return make_pose(np.array(self.position_m), quat_to_matrix(np.array(self.quaternion_wxyz)))
@@ -123,8 +153,7 @@ def load_reference(product: str, path: str | os.PathLike[str] | None = None) -> 
     reference = _study_reference(spec.study_reference, target)
     symmetries = {t: spec.symmetries_of(t) for t in {s.child_type for s in reference.slots}}
     return Reference(spec.name, reference.root, reference.parts,
-                     tuple(Slot(s.ref_id, s.parent, s.child_type, s.position_m, s.quaternion_wxyz, s.dof,
-                                symmetries[s.child_type]) for s in reference.slots),
+                     tuple(Slot(s.spec, symmetries[s.child_type]) for s in reference.slots),
                      reference.tolerance_position_m, reference.tolerance_orientation_deg, reference.source, spec.path)
 
 
@@ -140,9 +169,7 @@ def reference_of(spec: ProductData) -> Reference:
     parts = tuple(PartGeometry(p.name, p.type, (base / p.mesh).resolve() if p.mesh else None, p.mesh_position_m,
                                (p.mesh_quaternion_wxyz[1], p.mesh_quaternion_wxyz[2], p.mesh_quaternion_wxyz[3],
                                 p.mesh_quaternion_wxyz[0]), p.box_min_m, p.box_max_m) for p in spec.parts)
-    slots = tuple(Slot(s.id, s.parent, s.child_type, s.position_m, s.quaternion_wxyz,
-                       Dof(s.dof_translation_m, s.dof_rotation_rpy_rad), spec.symmetries_of(s.child_type))
-                  for s in spec.slots)
+    slots = tuple(Slot(s, spec.symmetries_of(s.child_type)) for s in spec.slots)
     return Reference(spec.name, spec.root, parts, slots, spec.tolerance_position_m, spec.tolerance_orientation_deg,
                      spec.path, spec.path)
 
@@ -190,7 +217,7 @@ def _study_reference(product: str, target: Path) -> Reference:
         child_type = "leg" if "/leg" in child else types.get(child, child.rsplit("/", 1)[-1])
         translation = _numbers(display, c.get("dof_translation_m"), p + ".dof_translation_m", 6)
         rotation = _numbers(display, c.get("dof_rotation_rpy_rad"), p + ".dof_rotation_rpy_rad", 6)
-        slots.append(Slot(_text(display, c.get("ref_id"), p + ".ref_id"), _text(display, c.get("parent"), p + ".parent"),
+        slots.append(Slot.of(_text(display, c.get("ref_id"), p + ".ref_id"), _text(display, c.get("parent"), p + ".parent"),
                           child_type, _numbers(display, c.get("position_m"), p + ".position_m", 3),  # type: ignore[arg-type]
                           normalised(_numbers(display, c.get("quaternion_wxyz"), p + ".quaternion_wxyz", 4)),
                           Dof(translation, rotation)))  # type: ignore[arg-type]

@@ -182,9 +182,9 @@ def test_rotation_error_counts_everything_but_the_declared_freedom():
     from knowledge.plans import Dof
     from knowledge.plans.reference import Slot, slot_rotation_error_deg
 
-    rigid = Slot("c5", "/chair/seating", "back", (0.0, -0.2, 0.1), (1.0, 0.0, 0.0, 0.0), Dof())
-    free_y = Slot("c1", "/chair/seating", "leg", (0.1, 0.0, 0.1), (1.0, 0.0, 0.0, 0.0),
-                  Dof(rotation_rpy_rad=(0.0, 0.0, -math.pi, math.pi, 0.0, 0.0)))
+    rigid = Slot.of("c5", "/chair/seating", "back", (0.0, -0.2, 0.1), (1.0, 0.0, 0.0, 0.0), Dof())
+    free_y = Slot.of("c1", "/chair/seating", "leg", (0.1, 0.0, 0.1), (1.0, 0.0, 0.0, 0.0),
+                     Dof(rotation_rpy_rad=(0.0, 0.0, -math.pi, math.pi, 0.0, 0.0)))
     turned = make_pose(np.array([0.1, 0.0, 0.1]), axis_angle([0, 1, 0], math.pi))  # 180 deg about y
     assert slot_rotation_error_deg(turned, rigid) > 179.0  # the back turned round is wrong
     assert slot_rotation_error_deg(turned, free_y) < 0.01  # a leg may turn about its axis

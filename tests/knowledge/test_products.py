@@ -106,9 +106,9 @@ def test_rotation_error_uses_the_declared_symmetry_only():
         T[i, i], T[i, j], T[j, i], T[j, j] = c, -s, s, c
         return T
 
-    none = Slot("s", "/p", "back", (0, 0, 0), (1, 0, 0, 0), Dof())
-    square = Slot("s", "/p", "leg", (0, 0, 0), (1, 0, 0, 0), Dof(), (Symmetry(1, 4),))
-    round_ = Slot("s", "/p", "leg", (0, 0, 0), (1, 0, 0, 0), Dof(), (Symmetry(1, 0),))
+    none = Slot.of("s", "/p", "back", (0, 0, 0), (1, 0, 0, 0), Dof())
+    square = Slot.of("s", "/p", "leg", (0, 0, 0), (1, 0, 0, 0), Dof(), (Symmetry(1, 4),))
+    round_ = Slot.of("s", "/p", "leg", (0, 0, 0), (1, 0, 0, 0), Dof(), (Symmetry(1, 0),))
     assert slot_rotation_error_deg(turned(1, 90), none) == pytest.approx(90.0)
     assert slot_rotation_error_deg(turned(1, 90), square) == pytest.approx(0.0, abs=1e-6)
     assert slot_rotation_error_deg(turned(1, 45), square) == pytest.approx(45.0)
