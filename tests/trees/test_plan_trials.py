@@ -1,5 +1,6 @@
-"""``cobot run PLAN`` through the trial path (``skills.placement.trials``), headless, on the
-stool (boxes only, no 3rdHand data needed): a plan whose order the cell cannot carry out."""
+"""``cobot run PLAN`` headless on plans that need no 3rdHand data: the trial path
+(``skills.placement.trials``) on a stool plan whose order the cell cannot carry out, and the
+shipped bench recipe with plain boxes."""
 
 from __future__ import annotations
 
@@ -58,3 +59,21 @@ def test_no_order_works_orders_tried_and_exit_1(tmp_path):
         assert parts[leg]["settled_contact_mm"] <= 1.0 and parts[leg]["way_in"] == "the usual way"
     assert parts["/stool/leg3"]["stopped_short_mm"] == pytest.approx(-6.0, abs=1.0)  # on past the plan's pose
     assert abs(parts["/stool/leg1"]["stopped_short_mm"]) <= 0.5  # at its slot: face on face, at most nudged on
+
+
+def test_the_bench_recipe_runs_in_the_cell_with_boxes_when_the_data_is_missing(tmp_path):
+    """``recipes/bench.yaml`` through ``cobot run`` without the 3rdHand data (as in CI): one line
+    says plain boxes are used, and the bench assembles (every leg joined by contact, exit 0)."""
+    import os
+
+    env = dict(os.environ, COBOT_3RDHAND_DATA=str(tmp_path / "no-data"))
+    out = tmp_path / "run"
+    done = subprocess.run([sys.executable, "-m", "trees.cli", "run", "recipes/bench.yaml", "--seed", "0", "--out", str(out)],
+                          cwd=REPO, capture_output=True, text=True, timeout=300, env=env)
+    assert "plain boxes and the product file's own slots are used" in done.stderr
+    records = [json.loads(line) for line in (out / "run.jsonl").read_text().splitlines()]
+    parts = [r for r in records if r["record"] == "part"]
+    assert sorted(p["part"] for p in parts) == ["/bench/leg1", "/bench/leg2", "/bench/leg3", "/bench/leg4"]
+    assert all(p["joined"] and not p["fallen"] and p["contact_points"] > 0 for p in parts), parts
+    assert records[-1]["knocked"] == [] and records[-1]["penetrating"] == []
+    assert done.returncode == 0, done.stderr[-2000:]
