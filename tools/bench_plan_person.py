@@ -21,7 +21,7 @@ sys.path.insert(0, str(ROOT))
 
 from knowledge.plans import read_plan  # noqa: E402
 from skills.placement import PlanPerson, execute_plan  # noqa: E402
-from skills.placement.records import safety_totals  # noqa: E402
+from skills.safety.totals import safety_totals  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:

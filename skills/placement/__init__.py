@@ -70,15 +70,10 @@ from skills.placement.geometry import (
     PlacementError,
 )
 from skills.placement.person import PlanPerson
-from skills.placement.records import (
-    ContactMonitor,
-    PartResult,
-    RunResult,
-    safety_line,
-    safety_totals,
-)
+from skills.placement.records import ContactMonitor, PartResult, RunResult
 from skills.placement.scene import PlanningScene
 from skills.placement.trials import MAX_ORDER_TRIES, execute_with_trials
+from skills.safety.totals import safety_line, safety_totals, unsafe_message
 from skills.simworld.safety_setup import SampleSink
 
 __all__ = [
@@ -203,9 +198,8 @@ def run_plan_file(path: str | Path, seed: int, out_dir: Path, gui: bool = False,
     if incomplete:
         print(f"{path}: {incomplete}", file=sys.stderr)
         return 1
-    if totals is not None and (totals["violations"] or totals["faults"]):
-        print(f"{path}: NOT SAFE: {totals['violations']} control period(s) above the allowed speed or contact "
-              f"force, {totals['faults']} monitor fault(s) (see the trajectory records' safety objects)",
-              file=sys.stderr)
+    unsafe = unsafe_message(totals)
+    if unsafe:
+        print(f"{path}: {unsafe}", file=sys.stderr)
         return 1
     return 1 if result.fallen or result.knocked or result.penetrating else 0

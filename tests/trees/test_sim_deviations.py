@@ -61,3 +61,10 @@ def test_the_demo_in_the_simulated_cell_is_safe_in_every_trajectory(cobot, tmp_p
     resolutions = [r["how"] for r in records if r["event"] == "resolution"]
     assert "taught" in resolutions and set(resolutions) <= {"taught", "known-state"}, resolutions
     assert_safe(records)
+    # the report sums every trajectory's safety object, as the records have them
+    trajectories = [r for r in records if r["event"] == "trajectory"]
+    totals = json.loads((tmp_path / "report.json").read_text())["safety"]
+    assert totals["trajectories"] == len(trajectories) > 0
+    assert totals["samples"] == sum(t["safety"]["samples"] for t in trajectories)
+    assert totals["violations"] == 0 and totals["max_speed_ratio"] == max(t["safety"]["max_speed_ratio"] for t in trajectories)
+    assert "safety: " in (tmp_path / "report.txt").read_text() and "NOT SAFE" not in out.stdout

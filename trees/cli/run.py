@@ -10,6 +10,7 @@ folder (the input file is never changed, so a run can be repeated).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import shutil
 import sys
 from collections.abc import Callable, Sequence
@@ -24,6 +25,7 @@ from knowledge.model import Model
 from knowledge.policy import PolicyStore, load_policy
 from knowledge.recipe import load_recipe
 from knowledge.yamlio import load_file
+from skills.safety.totals import safety_totals, unsafe_message
 from skills.world import World
 from trees import runner
 from trees.cli._common import (
@@ -171,6 +173,11 @@ def execute(tree: py_trees.behaviour.Behaviour, model: Model, out: Path, *, worl
         close = getattr(world, "close", None)
         if callable(close):
             close()
+    # a run that broke a safety limit on its way did not succeed, whatever state it reached
+    # (the same rule as plan runs: the whole-body monitor's totals, docs/safety.md)
+    unsafe = unsafe_message(safety_totals(result.log.of("trajectory")))
+    if unsafe and result.exit_code == 0:
+        result = dataclasses.replace(result, exit_code=1, message=f"{result.message}; {unsafe}")
     runner.write_report(result, out)
     records = result.log.records
     try:

@@ -8,6 +8,7 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
+from skills.safety.totals import safety_line, safety_totals, unsafe_message
 from trees.runner.bound import BOUND_BASIS, lower_bound
 from trees.runner.log import log_time
 from trees.runner.loop import RunResult
@@ -94,6 +95,7 @@ def cycle_report(result: RunResult) -> dict[str, Any]:
         "cycle_to_bound": log_time(cycle / bound.bound_s) if bound.bound_s > 0 else None,
         "bound_chain": list(bound.chain),
         "bound_basis": BOUND_BASIS,
+        "safety": safety_totals(trajectories),
     }
 
 
@@ -157,6 +159,11 @@ def report_text(report: Mapping[str, Any], records: Iterable[Mapping[str, Any]] 
             f"peak acceleration ratio {report['peak_acceleration_ratio']}, peak tool speed "
             f"{report['peak_tool_speed']} m/s, min separation {sep if sep is not None else '-'} m, "
             f"human in zone during {report['human_in_zone_trajectories']}")
+    if report.get("safety") is not None:
+        lines.append(safety_line(report["safety"]))
+        unsafe = unsafe_message(report["safety"])
+        if unsafe:
+            lines.append(unsafe)
     lines.extend(deviation_lines(records))
     return "\n".join(lines)
 
