@@ -5,7 +5,8 @@ same run (a figure, never a timed test):
     .venv/bin/python tools/bench_all.py [--quick]
 
 Columns: the measure, the reference, their ratio, the goal. CPU time (``time.process_time``),
-medians of repeats. ``--quick`` skips the heater runs (about 40 s of CPU).
+medians of repeats. ``--quick`` skips the heater runs (about 40 s of CPU); ``--motion`` prints only
+rows 3 to 5 (and the worst capped moves).
 
 1. heater run: simulated time per CPU second, against raw pybullet stepping the same cell, under
    the cell's whole-body safety, and with its audit file written too (``--safety-samples``); and the CPU
@@ -254,6 +255,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="skip the heater run")
     ap.add_argument("--moves", type=int, default=40, help="random capped moves (default 40)")
+    ap.add_argument("--motion", action="store_true",
+                    help="only the motion rows (capped moves, one ruckig plan, TCP kinematics), and the worst moves")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     rows: list[Row] = []
@@ -263,7 +266,10 @@ def main() -> None:
         ratios = move_durations(cell, moves)
         plan_s, calc_s = ruckig_costs(cell, moves[:10])
         chain_s, pin_s = kinematics_costs(cell, rng)
-    if not args.quick:
+    if args.motion:
+        print("worst capped moves (index: duration / lower bound): "
+              + ", ".join(f"{int(i)}: {ratios[i]:.4f}" for i in np.argsort(ratios)[::-1][:5]))
+    elif not args.quick:
         for label, whole_body in (("", False), (", audit file written (--safety-samples)", True)):
             speed, sim, physics = heater_run_speed(whole_body)
             rows.append((f"heater run{label} ({sim:.1f} s simulated), sim / CPU time", f"{speed:.1f} x real time",
@@ -275,9 +281,11 @@ def main() -> None:
                          "-"))
     else:
         rows.append(("raw pybullet stepping of the cell", "-", f"{raw:.1f} x real time at {SIM_RATE_HZ} Hz", "-", "-"))
-    ours, ref, nodes, plain_nodes = tick_cost()
-    rows.append((f"compiled heater policy tree, per ticked node ({nodes} a tick)", f"{ours * 1e6:.1f} us",
-                 f"plain py_trees, same shape ({plain_nodes} a tick): {ref * 1e6:.1f} us", f"{ours / ref:.2f} x", "<= 1.3 x"))
+    if not args.motion:
+        ours, ref, nodes, plain_nodes = tick_cost()
+        rows.append((f"compiled heater policy tree, per ticked node ({nodes} a tick)", f"{ours * 1e6:.1f} us",
+                     f"plain py_trees, same shape ({plain_nodes} a tick): {ref * 1e6:.1f} us", f"{ours / ref:.2f} x",
+                     "<= 1.3 x"))
     rows.append((f"capped point-to-point duration / lower bound ({len(ratios)} moves)",
                  f"median {np.median(ratios):.3f}, p95 {np.percentile(ratios, 95):.3f}",
                  "max(joint time-optimal, toppra with the tool cap, same path)", "-",
@@ -286,8 +294,8 @@ def main() -> None:
                  f"raw calculate(): {calc_s * 1e6:.1f} us", f"{plan_s / calc_s:.0f} x", "<= 50 x"))
     rows.append(("TCP velocity of one sample (executor, per period)", f"pinocchio {pin_s * 1e6:.1f} us",
                  f"vectorised chain: {chain_s * 1e6:.1f} us", f"{chain_s / pin_s:.0f} x faster", "-"))
-    base = python_startup_cpu()
-    for argv in (("validate", "recipes/heater.yaml"), ("--help",)):
+    base = python_startup_cpu() if not args.motion else 0.0
+    for argv in (("validate", "recipes/heater.yaml"), ("--help",)) if not args.motion else ():
         cpu = startup_cpu(*argv)
         rows.append((f"cobot {' '.join(argv)} start-up (CPU)", f"{cpu:.2f} s",
                      f"python -c 'import numpy': {base:.2f} s", f"{cpu / base:.1f} x", "<= 0.3 s"))

@@ -15,26 +15,25 @@ import numpy as np
 import ruckig
 from numpy.typing import NDArray
 
-from skills.motion.errors import InvalidInputError, LimitViolationError, PlanningError
+from skills.motion.errors import LimitViolationError, PlanningError
 from skills.motion.kinematics import Kinematics
+from skills.motion.point_to_point import (  # noqa: F401 - the ruckig planner's old import path
+    _OK,
+    MIN_VELOCITY_LIMIT,
+    TOOL_SPEED_ITERATIONS,
+    TOOL_SPEED_PROBE_MARGIN,
+    _check_in_limits,
+    plan_point_to_point,
+)
 from skills.motion.ppoly import PointPolynomial
-from skills.motion.profile import JerkProfile
 from skills.motion.robot import PLAN_LIMIT_FRACTION, Limits
-from skills.motion.trajectory import Trajectory, sample_times
+from skills.motion.trajectory import Trajectory
 from skills.motion.validation import as_matrix, as_vector
 from skills.motion.verify import verify
 
 if TYPE_CHECKING:
     import toppra
 
-#: ruckig: at most this many duration stretches to bring the TCP speed under its limit.
-TOOL_SPEED_ITERATIONS = 12
-#: ruckig: the TCP speed is probed on this coarser grid while stretching [s] ...
-TOOL_SPEED_PROBE_PERIOD_S = 0.008
-#: ... aiming this much below the planning limit so that the finer verification passes.
-TOOL_SPEED_PROBE_MARGIN = 0.995
-#: ruckig: floor of a stretched joint speed limit [rad/s] (ruckig needs > 0).
-MIN_VELOCITY_LIMIT = 1e-3
 #: toppra: grid points per unit of normalised path length, and the minimum.
 TOPPRA_GRIDPOINTS = 200
 #: toppra plans at 0.99 of the limits; when its sampled result still fails verification at
@@ -42,94 +41,6 @@ TOPPRA_GRIDPOINTS = 200
 TOPPRA_FRACTIONS = (PLAN_LIMIT_FRACTION, 0.95, 0.90)
 #: Waypoints closer than this in every joint are merged [rad].
 WAYPOINT_MERGE_RAD = 1e-6
-
-_OK = (ruckig.Result.Working, ruckig.Result.Finished)
-
-
-def _check_in_limits(field: str, q: NDArray[np.float64], limits: Limits) -> None:
-    lo = np.array(limits.position_min)
-    hi = np.array(limits.position_max)
-    bad = np.flatnonzero((q < lo) | (q > hi))
-    if bad.size:
-        j = int(bad[0])
-        raise InvalidInputError(f"{field}[{j}]", f"{q[j]:.6g} rad", f"within [{lo[j]:.6g}, {hi[j]:.6g}] rad")
-
-
-# --------------------------------------------------------------------------- ruckig
-def plan_point_to_point(
-    q_start: NDArray[np.float64] | tuple[float, ...],
-    q_goal: NDArray[np.float64] | tuple[float, ...],
-    limits: Limits,
-    kin: Kinematics,
-    dq_start: NDArray[np.float64] | tuple[float, ...] | None = None,
-    ddq_start: NDArray[np.float64] | tuple[float, ...] | None = None,
-) -> Trajectory:
-    """Time-optimal jerk-limited move from a state to a goal at rest (ruckig), verified.
-
-    The kinematic limits are planned at 0.99; if the TCP speed exceeds 0.99 of
-    ``limits.tool_speed`` the duration is stretched (``minimum_duration``) until it passes.
-
-    Args:
-        q_start: start positions [rad]; dq_start [rad/s] and ddq_start [rad/s^2] default to 0.
-        q_goal: goal positions [rad], reached at rest.
-
-    Raises:
-        InvalidInputError: malformed input (field named) or a goal outside the position limits.
-        PlanningError: ruckig found no trajectory.
-        LimitViolationError: the sampled trajectory exceeds a limit (never returned).
-    """
-    n = limits.dof
-    q0 = as_vector("q_start", q_start, n)
-    q1 = as_vector("q_goal", q_goal, n)
-    v0 = np.zeros(n) if dq_start is None else as_vector("dq_start", dq_start, n)
-    a0 = np.zeros(n) if ddq_start is None else as_vector("ddq_start", ddq_start, n)
-    _check_in_limits("q_start", q0, limits)
-    _check_in_limits("q_goal", q1, limits)
-    v_tool0 = float(np.linalg.norm(kin.tcp_velocity(q0, v0)))
-    if v_tool0 > limits.tool_speed:
-        raise InvalidInputError("dq_start", f"a TCP speed of {v_tool0:.3f} m/s", f"<= {limits.tool_speed} m/s")
-    plan = limits.scaled(PLAN_LIMIT_FRACTION)
-    t_wall = time.perf_counter()
-    otg = ruckig.Ruckig(n)
-    inp = ruckig.InputParameter(n)
-    inp.current_position = q0.tolist()
-    inp.current_velocity = v0.tolist()
-    inp.current_acceleration = a0.tolist()
-    inp.target_position = q1.tolist()
-    inp.max_velocity = list(plan.velocity)
-    inp.max_acceleration = list(plan.acceleration)
-    inp.max_jerk = list(plan.jerk)
-    inp.synchronization = ruckig.Synchronization.Phase
-    rtraj = ruckig.Trajectory(n)
-    profile = None
-    duration = 0.0
-    target = plan.tool_speed * TOOL_SPEED_PROBE_MARGIN
-    for _ in range(TOOL_SPEED_ITERATIONS):
-        result = otg.calculate(inp, rtraj)
-        if result not in _OK:
-            raise PlanningError("ruckig", str(result))
-        duration = float(rtraj.duration)
-        profile = JerkProfile(rtraj, n)
-        ts = sample_times(duration, TOOL_SPEED_PROBE_PERIOD_S)
-        qs, dqs, _ = profile(ts)
-        peak = float(np.linalg.norm(kin.tcp_velocities(qs, dqs), axis=1).max())
-        if peak <= target:
-            break
-        # Too fast at the tool: lower each joint's speed limit to its own peak speed times the
-        # excess ratio. With phase synchronisation the TCP speed scales with the joint speeds,
-        # and the accelerations stay time-optimal under the reduced speed.
-        factor = plan.tool_speed * TOOL_SPEED_PROBE_MARGIN / peak * 0.998
-        peak_dq = np.abs(dqs).max(axis=0)
-        inp.max_velocity = np.maximum(
-            np.minimum(np.array(inp.max_velocity), peak_dq) * factor, MIN_VELOCITY_LIMIT
-        ).tolist()
-    assert profile is not None
-    extrema = tuple((float(e.min), float(e.max)) for e in rtraj.position_extrema)
-    planning = time.perf_counter() - t_wall
-    traj = Trajectory.from_evaluator("ruckig", duration, profile, planning, extrema, profile)
-    verify(traj, limits, kin)
-    return traj
-
 
 def time_optimal_duration(
     q_start: NDArray[np.float64] | tuple[float, ...],

@@ -110,6 +110,16 @@ class JerkProfile:
         ddq = a0 + tj
         return q, dq, ddq
 
+    def joint(self, d: int, ts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(q, dq), each (N,), of joint ``d`` alone at times ``ts`` (N,) [s]: the same pieces and
+        arithmetic as :meth:`__call__` for that joint (the planner's probe of a straight move)."""
+        k = np.maximum(self._start_arrays[d].searchsorted(ts, side="right") - 1, 0)
+        start, p0, v0, a0, j, half_a0 = self._columns[:, k + d * self.table.shape[1]]
+        t = ts - start
+        t[k == self.counts[d] - 1] = 0.0
+        tj = t * j
+        return p0 + t * (v0 + t * (half_a0 + tj / 6.0)), v0 + t * (a0 + tj / 2.0)
+
     def _at(self, time_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """``self(np.array([time_s]))`` joint by joint on plain floats (the executor asks for one
         time a control period): the same pieces (``bisect_right`` is ``searchsorted(side=
