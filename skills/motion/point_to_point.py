@@ -53,7 +53,6 @@ TOOL_SPEED_PATH_CHECK_STRIDE = 8
 #: ruckig: floor of a stretched joint speed limit [rad/s] (ruckig needs > 0).
 MIN_VELOCITY_LIMIT = 1e-3
 
-
 _OK = (ruckig.Result.Working, ruckig.Result.Finished)
 
 
@@ -64,6 +63,7 @@ def _check_in_limits(field: str, q: NDArray[np.float64], limits: Limits) -> None
     if bad.size:
         j = int(bad[0])
         raise InvalidInputError(f"{field}[{j}]", f"{q[j]:.6g} rad", f"within [{lo[j]:.6g}, {hi[j]:.6g}] rad")
+
 
 def plan_point_to_point(
     q_start: NDArray[np.float64] | tuple[float, ...],
@@ -76,7 +76,8 @@ def plan_point_to_point(
     """Time-optimal jerk-limited move from a state to a goal at rest (ruckig), verified.
 
     The kinematic limits are planned at 0.99; if the TCP speed exceeds 0.99 of
-    ``limits.tool_speed`` the duration is stretched (``minimum_duration``) until it passes.
+    ``limits.tool_speed`` the joint speed caps are lowered by one common scale until it passes
+    (see the module).
 
     Args:
         q_start: start positions [rad]; dq_start [rad/s] and ddq_start [rad/s^2] default to 0.
@@ -134,14 +135,13 @@ def plan_point_to_point(
 @dataclass(frozen=True)
 class _Candidate:
     """One calculated ruckig move: its profile, duration, position extrema, probed TCP peak
-    and joint peaks, and whether it kept to the straight joint line."""
+    and joint peaks."""
 
     profile: JerkProfile
     duration: float
     extrema: tuple[tuple[float, float], ...]
     peak: float
     peak_dq: NDArray[np.float64]
-    on_line: bool
 
 
 class _ToolSpeedProbe:
@@ -152,7 +152,8 @@ class _ToolSpeedProbe:
     alone. g is computed once per plan with the vectorised chain on ``TOOL_SPEED_PATH_POINTS``
     points and interpolated; each candidate then costs only its own evaluation. A candidate off
     the straight line (a start in motion, or ruckig falling back from phase synchronisation)
-    or past its ends is probed with the chain itself. Either way the verifier checks the result independently.
+    or past its ends is probed with the chain itself. Either way the verifier checks the result
+    independently.
     """
 
     def __init__(self, kin: Kinematics, q0: NDArray[np.float64], q1: NDArray[np.float64],
@@ -169,9 +170,8 @@ class _ToolSpeedProbe:
             self.gain = np.linalg.norm(kin.tcp_velocities(qs, dqs), axis=1)
             self.lead = int(np.argmax(np.abs(self.delta)))
 
-    def peak(self, profile: JerkProfile, duration: float) -> tuple[float, NDArray[np.float64], bool]:
-        """(peak TCP speed [m/s], per-joint peak |dq| [rad/s], whether on the straight line)
-        over the 2 ms samples."""
+    def peak(self, profile: JerkProfile, duration: float) -> tuple[float, NDArray[np.float64]]:
+        """(peak TCP speed [m/s], per-joint peak |dq| [rad/s]) of a candidate."""
         ts = sample_times(duration)
         if self.gain is not None:
             # sigma from the joint that moves most; the other joints checked on the line at
@@ -182,22 +182,15 @@ class _ToolSpeedProbe:
             few = slice(None, None, TOOL_SPEED_PATH_CHECK_STRIDE)
             qs, _, _ = profile(ts[few])
             off = np.abs(qs - self.q0 - sigma[few, None] * self.delta).max()
-            inside = sigma.min() >= -TOOL_SPEED_PATH_TOLERANCE_RAD and sigma.max() <= 1.0 + TOOL_SPEED_PATH_TOLERANCE_RAD
+            tol = TOOL_SPEED_PATH_TOLERANCE_RAD
+            inside = sigma.min() >= -tol and sigma.max() <= 1.0 + tol
             if off <= TOOL_SPEED_PATH_TOLERANCE_RAD and inside:
                 speed = np.interp(sigma, self.sigma, self.gain) * np.abs(rate)
-                return float(speed.max()), np.abs(self.delta) * float(np.abs(rate).max()), True
+                return float(speed.max()), np.abs(self.delta) * float(np.abs(rate).max())
         qs, dqs, _ = profile(sample_times(duration, TOOL_SPEED_PROBE_PERIOD_S))
         peak_dq = np.abs(dqs).max(axis=0)
         speed = float(np.linalg.norm(self.kin.tcp_velocities(qs, dqs), axis=1).max())
-        return speed / TOOL_SPEED_COARSE_MARGIN, peak_dq, False
-
-
-def _calculate(otg: Any, inp: Any, n: int) -> Any:  # noqa: ANN401 - ruckig's pybind types
-    rtraj = ruckig.Trajectory(n)
-    result = otg.calculate(inp, rtraj)
-    if result not in _OK:
-        raise PlanningError("ruckig", str(result))
-    return rtraj
+        return speed / TOOL_SPEED_COARSE_MARGIN, peak_dq
 
 
 def _candidate(otg: Any, inp: Any, n: int, probe: _ToolSpeedProbe) -> _Candidate:  # noqa: ANN401
@@ -206,19 +199,20 @@ def _candidate(otg: Any, inp: Any, n: int, probe: _ToolSpeedProbe) -> _Candidate
     if result not in _OK:
         raise PlanningError("ruckig", str(result))
     profile = JerkProfile(rtraj, n)
-    peak, peak_dq, on_line = probe.peak(profile, profile.duration_s)
+    peak, peak_dq = probe.peak(profile, profile.duration_s)
     extrema = tuple((float(e.min), float(e.max)) for e in rtraj.position_extrema)
-    return _Candidate(profile, profile.duration_s, extrema, peak, peak_dq, on_line)
+    return _Candidate(profile, profile.duration_s, extrema, peak, peak_dq)
 
 
 def _stretch(make: Callable[[float], _Candidate], fastest: _Candidate, target: float) -> _Candidate:
     """The fastest candidate found whose probed TCP peak is at most ``target``.
 
-    ``make(c)`` is the candidate with every speed cap times c (``fastest`` is c = 1). The peak is nearly proportional
-    to c: secant steps aim at ``1 - TOOL_SPEED_SCALE_TOLERANCE / 2`` of the target (the first
-    in proportion, then through the last two candidates, kept inside the middle of the bracket
-    once one candidate passed and one failed) and stop at the first candidate within ``TOOL_SPEED_SCALE_TOLERANCE`` under the target. Without a
-    candidate under the target (after ``TOOL_SPEED_ITERATIONS``, or once a stretch no longer
+    ``make(c)`` is the candidate with every speed cap times c (``fastest`` is c = 1). The peak
+    is nearly proportional to c: secant steps aim at ``1 - TOOL_SPEED_SCALE_TOLERANCE / 2`` of
+    the target (the first in proportion, then through the last two candidates, kept inside the
+    middle of the bracket once one candidate passed and one failed) and stop at the first
+    candidate within ``TOOL_SPEED_SCALE_TOLERANCE`` under the target. Without a candidate under
+    the target (after ``TOOL_SPEED_ITERATIONS``, or once a stretch no longer
     lowers the peak) the last is returned: the verifier, at 1.0 of the limits, decides.
     """
     aim = target * (1.0 - TOOL_SPEED_SCALE_TOLERANCE / 2.0)
@@ -236,7 +230,8 @@ def _stretch(make: Callable[[float], _Candidate], fastest: _Candidate, target: f
         elif c < hi[0]:
             hi = (c, cand)
         slope = (last[1] - cand.peak) / (last[0] - c)
-        if lo is None and (slope <= 0.0 or (last[0] > 0.0 and cand.peak >= last[1] * (1.0 - TOOL_SPEED_SCALE_TOLERANCE))):
+        stalled = last[0] > 0.0 and cand.peak >= last[1] * (1.0 - TOOL_SPEED_SCALE_TOLERANCE)
+        if lo is None and (slope <= 0.0 or stalled):
             break  # slower joints no longer lower the peak (a start too fast at the tool)
         last = (c, cand.peak)
         c = c + (aim - cand.peak) / slope if slope > 0.0 else c / 2.0
