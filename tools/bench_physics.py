@@ -175,8 +175,7 @@ def contacts(whole_body: bool) -> None:
         for actor in self.actors:
             actor.step(self.sim_time_s, cell_module.CONTROL_PERIOD_S)
         t = clock()
-        for _ in range(cell_module.SUBSTEPS):
-            self.p.stepSimulation()
+        self._physics_period()
         rows.append(((clock() - t) / cell_module.SUBSTEPS, len(self.p.getContactPoints()), self.held_part is not None))
         self.sim_time_s += cell_module.CONTROL_PERIOD_S
 

@@ -63,6 +63,12 @@ START_TOLERANCE_RAD = 0.01
 #: over the table, so it cannot be pinched against the table top).
 TABLE_SIZE = (1.75, 2.0, 0.05)
 TABLE_CENTER = (0.525, 0.0, -0.025)
+#: The whole-body monitor bounds a robot point's speed by its planned speeds from this many
+#: control periods back to its look-ahead: the measured joint velocity, that of the period's last
+#: physics step, lags the command by up to about half a step (2 ms steps); braking to a stop,
+#: a period's command falls to a third of the last one's and the measured velocity ran up to
+#: 1.3 x the command (docs/safety.md).
+LOOKBACK_PERIODS = 1
 #: Joint position gains and velocity gains of pybullet's motor PD.
 POSITION_GAIN = 0.6
 VELOCITY_GAIN = 1.0
@@ -149,6 +155,8 @@ class Cell(CellBodies, Driving, PickAndPlace):
         self._dq_cmd = np.zeros(6)
         self._gap_cmd = gap_m
         self._send(qv, np.zeros(6))
+        self._arm_from = self._arm_target
+        self._arm_motors(qv, np.zeros(6))
 
     @property
     def commanded(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -192,11 +200,9 @@ class Cell(CellBodies, Driving, PickAndPlace):
 
     # ------------------------------------------------------------------ stepping
     def _send(self, q: NDArray[np.float64], dq: NDArray[np.float64]) -> None:
-        self.p.setJointMotorControlArray(
-            self.robot_id, self.arm_joints, pybullet.POSITION_CONTROL,
-            targetPositions=q.tolist(), targetVelocities=dq.tolist(), forces=self.efforts,
-            positionGains=[POSITION_GAIN] * 6, velocityGains=[VELOCITY_GAIN] * 6,
-        )
+        """The command of the coming control period: the arm's joint targets where the period
+        ends (played in :meth:`_control_period`) and the fingers'."""
+        self._arm_target = (np.array(q, dtype=float), np.array(dq, dtype=float))
         half = self._gap_cmd / 2.0
         for j in self.finger_joints:
             # maxVelocity per motor: pybullet's maxJointVelocity would cap the whole body.
@@ -205,12 +211,44 @@ class Cell(CellBodies, Driving, PickAndPlace):
                 force=GRIPPER.grip_force, positionGain=0.3, maxVelocity=GRIPPER.finger_speed,
             )
 
+    def _arm_motors(self, q: NDArray[np.float64], dq: NDArray[np.float64]) -> None:
+        self.p.setJointMotorControlArray(
+            self.robot_id, self.arm_joints, pybullet.POSITION_CONTROL,
+            targetPositions=q.tolist(), targetVelocities=dq.tolist(), forces=self.efforts,
+            positionGains=[POSITION_GAIN] * 6, velocityGains=[VELOCITY_GAIN] * 6,
+        )
+
     def _control_period(self) -> None:
+        """The actors, then 4 physics steps with the arm's targets interpolated linearly from
+        the last period's command to this one's, one target per step (as the arm's joint
+        controller interpolates a streamed command): the period's target, held over all 4
+        steps, made the motor PD overshoot and fall back within every period, the measured
+        joint velocities swinging about +-15 % around the commanded ones (docs/safety.md)."""
         for actor in self.actors:
             actor.step(self.sim_time_s, CONTROL_PERIOD_S)
-        for _ in range(SUBSTEPS):
-            self.p.stepSimulation()
+        self._physics_period()
         self.sim_time_s += CONTROL_PERIOD_S
+
+    def _physics_period(self) -> None:
+        """The 4 physics steps of a control period, the arm's targets interpolated."""
+        (q0, dq0), (q1, dq1) = self._arm_from, self._arm_target
+        moving = not (np.array_equal(q0, q1) and np.array_equal(dq0, dq1))
+        if not moving:
+            self._arm_motors(q1, dq1)
+        for k in range(1, SUBSTEPS + 1):
+            if moving:
+                f = k / SUBSTEPS
+                self._arm_motors(q0 + f * (q1 - q0), dq0 + f * (dq1 - dq0))
+            self.p.stepSimulation()
+        self._arm_from = self._arm_target
+
+    @staticmethod
+    def _planned_speeds(scaler: TimeScaler) -> NDArray[np.float64]:
+        """The planned joint velocities dq/dtau [rad/s] of :meth:`TimeScaler.planned_velocities`
+        and, first, those :data:`LOOKBACK_PERIODS` control periods of trajectory time back."""
+        back = max(scaler.tau - LOOKBACK_PERIODS * CONTROL_PERIOD_S, 0.0)
+        _, dq_back, _ = scaler.traj.evaluate(np.array([back]))
+        return np.vstack([np.asarray(dq_back, dtype=float).reshape(1, 6), scaler.planned_velocities()])
 
     def hold_steps(self, duration_s: float) -> Steps[None]:
         """Keep the arm at its last command for ``duration_s`` of sim time [s]."""
@@ -260,8 +298,10 @@ class Cell(CellBodies, Driving, PickAndPlace):
         done = traj.duration_s <= 0.0
         measured = None  # the joints and tool velocity measured after the last period's physics
         while not done:
-            # (the look-ahead joint speeds are read only by whole-body monitors, the fast-braking ones)
-            state = self.robot_state(planned_peak, scale, scaler.planned_velocities() if fast else None, measured)
+            # (the look-ahead joint speeds are read only by whole-body monitors, the fast-braking
+            # ones), and one control period back: the measured velocity is the last physics
+            # step's, which lags the last command (while braking: above it, ``LOOKBACK_PERIODS``)
+            state = self.robot_state(planned_peak, scale, self._planned_speeds(scaler) if fast else None, measured)
             scale = 1.0
             for mon in self.monitors:
                 s = float(mon(self.sim_time_s, state))

@@ -202,6 +202,22 @@ class PickAndPlace:
         self.p.changeConstraint(cid, maxForce=200.0)
         self._held = (part, cid)
 
+    def carry_rigidly(self, body: int, on: bool) -> None:
+        """While a fixed constraint carries ``body`` (``on``): no finger-part collisions, the
+        fingers held at their measured gap.  Gripped by both fingers and the constraint at
+        once, the part is held twice over, the solver never converges and the fingers' contact
+        forces shake the wrist: the measured joint velocities ran up to 2 x the commanded ones
+        in the last periods of a move, and the whole-body monitor's speed ratio above 1
+        (docs/safety.md).  ``on=False`` (before the constraint goes): the collisions and the
+        gripper's command back (the fingers press again)."""
+        if on:
+            self._grip_cmd = self._gap_cmd
+            self._gap_cmd = self.finger_gap()
+        else:
+            self._gap_cmd = getattr(self, "_grip_cmd", self._gap_cmd)
+        for link in self.finger_joints:
+            self.p.setCollisionFilterPair(self.robot_id, body, link, -1, int(not on))
+
     def _detach(self) -> None:
         if self._held is not None:
             self.p.removeConstraint(self._held[1])

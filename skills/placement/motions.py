@@ -218,12 +218,14 @@ class Motions(Layout):
                                       parentFramePosition=rel_pos, childFramePosition=[0, 0, 0],
                                       parentFrameOrientation=rel_orn, childFrameOrientation=[0, 0, 0, 1])
         self.p.changeConstraint(cid, maxForce=200.0)
+        self.cell.carry_rigidly(body, True)
         self._held = (part, cid)
         self.monitor.held = body
         return True, ""
 
     def _release(self) -> None:
         if self._held is not None:
+            self.cell.carry_rigidly(self.ids[self._held[0]], False)
             self.p.removeConstraint(self._held[1])
             self._held = None
         self.cell.set_gripper(GRIPPER.max_gap)

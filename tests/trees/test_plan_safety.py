@@ -5,8 +5,7 @@ Every trajectory record carries the monitor's ``safety`` object; the person came
 that the monitor acted (a separation below the SSM switch distance of ISO 13855's approach
 speeds, and robot motion under PFL or reduced SSM); the audit file (``--safety-samples``) holds
 one record per control period of the run's motions; the summary's totals are those of the
-records; a violation fails the run (exit 1, said).  The goal, no sample above the allowed speed,
-is not met yet with the meshes: the test then ends as an expected failure with the figures.
+records; no sample is above the allowed speed (a violation would fail the run: exit 1, said).
 """
 
 from __future__ import annotations
@@ -60,15 +59,11 @@ def test_the_chair_plan_runs_beside_the_person_under_the_whole_body_monitor(tmp_
     audit = [json.loads(line) for line in samples.read_text().splitlines()]
     assert audit[0]["record"] == "header"
     assert sum(1 for r in audit if r["record"] == "sample") == totals["samples"]
-    # a violation makes the run a failure, with the reason said
-    assert done.returncode == (1 if totals["violations"] else 0)
-    assert ("NOT SAFE" in done.stderr) == bool(totals["violations"])
-    if totals["violations"]:
-        # Open (the monitor's braking, skills/safety): short moves the forecast does not cap go a
-        # few per cent above the allowed speed while the monitor brakes them (docs/safety.md).
-        pytest.xfail(f"{totals['violations']} control periods above the allowed speed, "
-                     f"max speed ratio {totals['max_speed_ratio']:.3f}")
+    # no sample above the allowed speed, so the run succeeds (a violation would fail it, said)
+    assert totals["violations"] == 0, (totals["violations"], totals["max_speed_ratio"])
     assert totals["max_speed_ratio"] <= 1.0
+    assert all(t["safety"]["max_speed_ratio"] <= 1.0 for t in trajectories)
+    assert done.returncode == 0 and "NOT SAFE" not in done.stderr, done.stderr[-2000:]
 
 
 def test_person_away_is_refused_where_it_would_do_nothing(tmp_path: Path) -> None:
