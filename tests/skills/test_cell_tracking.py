@@ -12,7 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from knowledge.model import load_model
-from skills.cell import Cell
+from skills.cell import CONTROL_PERIOD_S, Cell
+from skills.cell.cell import LOOKBACK_PERIODS
+from skills.motion import HOME_Q, Kinematics, Limits, TimeScaler, plan_point_to_point
 
 
 def test_measured_joint_velocities_follow_the_command_while_carrying_a_heavy_part() -> None:
@@ -58,3 +60,21 @@ def test_measured_joint_velocities_follow_the_command_while_carrying_a_heavy_par
         cell.carry_rigidly(body, False)
         cell.hold(0.04)
         assert cell.check_grasp(part).ok  # the fingers touch the part again
+
+
+def test_the_monitor_is_given_the_planned_speeds_from_one_period_back(kin: Kinematics, limits: Limits) -> None:
+    """Braking to a stop, the measured velocity (the last physics step's) lags the command: the
+    speeds at scale 1 given to the whole-body monitor start one control period back."""
+    traj = plan_point_to_point(np.array(HOME_Q), np.array(HOME_Q) + 0.3, limits, kin)
+    scaler = TimeScaler(traj, limits, CONTROL_PERIOD_S)
+    first = Cell._planned_speeds(scaler)
+    np.testing.assert_allclose(first[0], traj.evaluate(np.array([0.0]))[1][0])  # clipped at the start
+    np.testing.assert_allclose(first[1:], scaler.planned_velocities())
+    while scaler.tau < traj.duration_s - 0.05:
+        scaler.step(1.0)
+    rows = Cell._planned_speeds(scaler)
+    back = traj.evaluate(np.array([scaler.tau - LOOKBACK_PERIODS * CONTROL_PERIOD_S]))[1][0]
+    np.testing.assert_allclose(rows[0], back)
+    np.testing.assert_allclose(rows[1:], scaler.planned_velocities())
+    # near the end the speed falls, so the row from back is the largest of them
+    assert np.abs(rows[0]).max() > np.abs(rows[1:]).max()
