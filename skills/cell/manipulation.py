@@ -206,8 +206,8 @@ class PickAndPlace:
         """While a fixed constraint carries ``body`` (``on``): no finger-part collisions, the
         fingers held at their measured gap.  Gripped by both fingers and the constraint at
         once, the part is held twice over, the solver never converges and the fingers' contact
-        forces shake the wrist: the measured joint velocities ran up to 2 x the commanded ones
-        in the last periods of a move, and the whole-body monitor's speed ratio above 1
+        forces shake the wrist: the measured joint speed ran up to 1.5 x the commanded one in
+        the last periods of a move, and the whole-body monitor's speed ratio above 1
         (docs/safety.md).  ``on=False`` (before the constraint goes): the collisions and the
         gripper's command back (the fingers press again)."""
         if on:
