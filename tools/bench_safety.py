@@ -275,40 +275,19 @@ def braking() -> int:
     is 0 against the monitor's braking model ``sigma0 L + sigma0^2 / (2 rate)``, with its
     constant rate and with the rate the joint accelerations leave at the stop command,
     ``min(rate, (a_max - |q''| sigma^2) / |q'|)`` over the look-ahead."""
-    from skills.motion.kinematics import Kinematics
-    from skills.motion.online import BRAKING_SCALE_JERK_LIMIT, LOOKAHEAD_S, TimeScaler
-    from skills.motion.planning import plan_point_to_point
+    from skills.safety.braking import model_s, protective_stops
     from skills.safety.monitor import WholeBodyMonitor
     from skills.safety.pfl import load_limits
 
-    kin = Kinematics(tcp_offset_m=GRIPPER.tcp_offset)
-    limits = kin.limits()
     ssm = WholeBodyMonitor(lambda t, s: None, [], load_limits()).ssm
-    period = ssm.control_period
-    rng = np.random.default_rng(1)
-    home = np.array([0.0, -1.57, 1.57, -1.57, -1.57, 0.0])
     rows: list[tuple[float, float, float]] = []  # (sigma0, ratio to the constant model, to the joint-limit one)
-    for _ in range(12):
-        goal = home + rng.uniform(-1.2, 1.2, 6) * np.array([1.5, 0.6, 0.8, 1.0, 1.0, 1.0])
-        traj = plan_point_to_point(home, goal, limits, kin)
-        for frac in (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8):
-            for s0 in (1.0, 0.5, 0.25):
-                sc = TimeScaler(traj, limits, period, initial_scale=s0, scale_jerk=BRAKING_SCALE_JERK_LIMIT)
-                while sc.tau < frac * traj.duration_s:
-                    sc.step(s0)
-                sigma0, tau0 = sc.sigma, sc.tau
-                taus = np.linspace(sc.tau, min(sc.tau + LOOKAHEAD_S, traj.duration_s), 9)
-                _, dq, ddq = traj.evaluate(taus)
-                room = (sc.a_max[None, :] - np.abs(ddq) * sigma0**2) / np.maximum(np.abs(dq), 1e-9)
-                rate = float(min(ssm.scale_rate, room.min()))
-                while sc.sigma > 0.0 and sc.tau < traj.duration_s - 1e-12:
-                    sc.step(0.0)
-                if sc.sigma > 0.0 or sigma0 < 0.05:  # the move ended first
-                    continue
-                run = sc.tau - tau0
-                const = sigma0 * ssm.latency + sigma0**2 / (2.0 * ssm.scale_rate)
-                joint = sigma0 * ssm.latency + sigma0**2 / (2.0 * rate) if rate > 0 else 0.0
-                rows.append((s0, run / const, run / joint if joint > 0 else float("nan")))
+    for stop in protective_stops(ssm, GRIPPER.tcp_offset, 12, (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8),
+                                 (1.0, 0.5, 0.25)):
+        if stop.sigma0 < 0.05:
+            continue
+        const = model_s(ssm, stop.sigma0, ssm.scale_rate)
+        joint = model_s(ssm, stop.sigma0, stop.joint_rate) if stop.joint_rate > 0 else 0.0
+        rows.append((stop.commanded, stop.run_s / const, stop.run_s / joint if joint > 0 else float("nan")))
     print(f"monitor's braking: latency {ssm.latency * 1e3:.0f} ms, the time scale falling at {ssm.scale_rate:.0f} /s")
     print(f"{'from scale':>10s} {'stops':>6s} {'above the model':>16s} {'worst / model':>14s} "
           f"{'worst / joint-limit model':>26s}")

@@ -14,57 +14,26 @@ which it does not keep yet (docs/safety.md, "Braking")."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from skills.cell.gripper import GRIPPER
-from skills.motion.kinematics import Kinematics
-from skills.motion.online import BRAKING_SCALE_JERK_LIMIT, LOOKAHEAD_S, TimeScaler
-from skills.motion.planning import plan_point_to_point
+from skills.safety.braking import model_s, protective_stops
 from skills.safety.monitor import WholeBodyMonitor
 from skills.safety.pfl import load_limits
-
-P = 0.008
-HOME = np.array([0.0, -1.57, 1.57, -1.57, -1.57, 0.0])
-
-
-def _stops():
-    """(sigma0, trajectory time run until the scale is 0, the rate the joint limits leave at
-    the stop command) for protective stops on four planned moves at 20, 50 and 80 % of each,
-    from scale 1 and 0.5."""
-    kin = Kinematics(tcp_offset_m=GRIPPER.tcp_offset)
-    limits = kin.limits()
-    rng = np.random.default_rng(1)
-    mon = WholeBodyMonitor(lambda t, s: None, [], load_limits())
-    out = []
-    for _ in range(4):
-        goal = HOME + rng.uniform(-1.2, 1.2, 6) * np.array([1.5, 0.6, 0.8, 1.0, 1.0, 1.0])
-        traj = plan_point_to_point(HOME, goal, limits, kin)
-        for frac in (0.2, 0.5, 0.8):
-            for s0 in (1.0, 0.5):
-                sc = TimeScaler(traj, limits, P, initial_scale=s0, scale_jerk=BRAKING_SCALE_JERK_LIMIT)
-                while sc.tau < frac * traj.duration_s:
-                    sc.step(s0)
-                sigma0, tau0 = sc.sigma, sc.tau
-                taus = np.linspace(sc.tau, min(sc.tau + LOOKAHEAD_S, traj.duration_s), 9)
-                _, dq, ddq = traj.evaluate(taus)
-                room = (sc.a_max[None, :] - np.abs(ddq) * sigma0**2) / np.maximum(np.abs(dq), 1e-9)
-                rate = float(min(mon.ssm.scale_rate, room.min()))
-                while sc.sigma > 0.0 and sc.tau < traj.duration_s - 1e-12:
-                    sc.step(0.0)
-                if sc.sigma > 0.0:  # (the move ended first)
-                    continue
-                out.append((sigma0, sc.tau - tau0, rate))
-    return mon, out
 
 
 @pytest.fixture(scope="module")
 def stops():
-    return _stops()
+    """The monitor and (sigma0, trajectory time run until the scale is 0, the rate the joint
+    limits leave at the stop command) for protective stops on four planned moves at 20, 50 and
+    80 % of each, from scale 1 and 0.5."""
+    mon = WholeBodyMonitor(lambda t, s: None, [], load_limits())
+    cases = protective_stops(mon.ssm, GRIPPER.tcp_offset, 4, (0.2, 0.5, 0.8), (1.0, 0.5))
+    return mon, [(c.sigma0, c.run_s, c.joint_rate) for c in cases]
 
 
 def _model(mon: WholeBodyMonitor, sigma0: float, rate: float) -> float:
-    return sigma0 * mon.ssm.latency + sigma0**2 / (2.0 * rate)
+    return model_s(mon.ssm, sigma0, rate)
 
 
 def test_the_executor_stops_within_the_braking_its_joint_limits_leave(stops):
