@@ -7,6 +7,7 @@ the terminal's and the runner's tests carry whole runs out in the cell), and its
 
 from __future__ import annotations
 
+import json
 import re
 import time
 from pathlib import Path
@@ -21,6 +22,19 @@ from knowledge.model import load_model
 from knowledge.policy import PolicyStore
 from knowledge.proposals import engine_for
 from trees.cli.demo import VARIANTS
+
+#: Records in the page the branches' marks ("ran #1 ✓", ...) each time the page changes while
+#: it shows the run's own cell, each distinct list once, in ``window.cobotMarks`` (as JSON).
+MARKS_RECORDER = r"""
+window.cobotMarks = [];
+const record = () => {
+  const body = document.body.innerText;
+  if (!body.includes("the 3D view shows the run's own cell")) return;
+  const marks = JSON.stringify(body.match(/ran #\d [✓✕*]/g) || []);
+  if (marks !== '[]' && window.cobotMarks[window.cobotMarks.length - 1] !== marks) window.cobotMarks.push(marks);
+};
+new MutationObserver(record).observe(document.body, {subtree: true, childList: true, characterData: true});
+"""
 
 #: The canvas's pixels, 64 x 64, as a list of numbers (to tell two pictures apart).
 CANVAS_PIXELS = """
@@ -80,22 +94,22 @@ def test_a_run_on_the_page_shows_its_own_cell_and_its_tree_as_it_goes(cell_studi
     browser.find_element(By.XPATH, "//*[normalize-space(text())='Run the taught policy']").click()
     page.click("human-other-part")
     page.wait_for("Seed 0, deviation human-other-part, teacher on this page")
+    # the run's own world in the 3D view while it runs, its tree in the live panel: the
+    # branches' marks as the page shows them after each change of the page (recorded in the
+    # page, so that a look from here between two changes misses none), until the person takes
+    # another part and the run waits for the teacher here
+    browser.execute_script(MARKS_RECORDER)
     page.click("Start the run")
-    # the run's own world in the 3D view while it runs, its tree in the live panel: watch the
-    # branches' marks change until the person takes another part and the run waits for the
-    # teacher here
-    seen: list[list[str]] = []
     deadline = time.monotonic() + WAIT_S
     while True:
         body = page.text()
         assert "The run has ended" not in body and time.monotonic() < deadline, body
-        if "the 3D view shows the run's own cell" in body:
-            marks = re.findall(r"ran #\d [✓✕*]", body)
-            if marks and (not seen or marks != seen[-1]):
-                seen.append(marks)
-            if "The run has left the taught path." in body and any("✕" in m for m in marks):
-                break
+        marks = re.findall(r"ran #\d [✓✕*]", body)
+        if ("the 3D view shows the run's own cell" in body and "The run has left the taught path." in body
+                and any("✕" in m for m in marks)):
+            break
         time.sleep(0.2)
+    seen = [json.loads(m) for m in browser.execute_script("return window.cobotMarks;")]
     assert len(seen) >= 2, f"the live tree never changed on the page: {seen}"
     page.dismiss_notices()
     during = browser.execute_script(CANVAS_PIXELS)
