@@ -21,6 +21,8 @@ from selenium.common.exceptions import (
 )
 from selenium.webdriver.common.by import By
 from selenium.webdriver.common.keys import Keys
+from selenium.webdriver.support import expected_conditions
+from selenium.webdriver.support.ui import WebDriverWait
 
 from knowledge.model import load_model
 from knowledge.policy import load_policy
@@ -253,7 +255,9 @@ def test_teach_the_heater_by_clicking(heater: RunningStudio, browser: Any, shots
 
     # run what was taught, with a seed and a deviation, and read the report on the page
     browser.find_element(By.XPATH, "//*[normalize-space(text())='Run the taught policy']").click()
-    seed = browser.find_element(By.XPATH, "//*[normalize-space(text())='Seed']/following::input[1]")
+    # (the folder opens and is drawn before its seed field takes keys: wait until it does)
+    seed = WebDriverWait(browser, WAIT_S).until(expected_conditions.element_to_be_clickable(
+        (By.XPATH, "//*[normalize-space(text())='Seed']/following::input[1]")))
     seed.send_keys(Keys.CONTROL, "a")
     seed.send_keys("3", Keys.TAB)
     page.click("grasp-fail")
