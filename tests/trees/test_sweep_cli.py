@@ -5,6 +5,7 @@ seed, ``--resume`` of a finished sweep; and the arguments checked before any wor
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -28,8 +29,9 @@ def test_a_two_worker_sweep_matches_cobot_run_and_resumes(tmp_path: Path, cobot)
             "--deviation-rate", "0.5", "--out", str(out)]
     done = cobot(*argv)
     assert done.returncode == 0, done.stderr
-    # progress while it ran: episodes done of the total, the rate, the time left
-    progress = [ln for ln in done.stderr.splitlines() if ln.startswith("[")]
+    # progress while it ran: episodes done of the total, the rate, the time left (Ray itself
+    # may print lines that start with "[" too: on a machine's first start, its new token)
+    progress = [ln for ln in done.stderr.splitlines() if re.match(r"\[ *\d+/\d+\] ", ln)]
     assert len(progress) == 6 and progress[-1].startswith("[6/6]") and "episodes/min, ETA" in progress[0]
 
     episodes = sorted(int(p.name) for p in (out / "episodes").iterdir())
