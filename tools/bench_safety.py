@@ -272,34 +272,33 @@ def braking() -> int:
     """Protective stops on 12 planned UR10 moves (seeded random goals from the home pose),
     commanded at 10 to 80 % of each from scale 1, 0.5 and 0.25 and run by the executor's time
     scaler as the cell runs it under whole-body safety: the trajectory time run until the scale
-    is 0 against the monitor's braking model ``sigma0 L + sigma0^2 / (2 rate)``, with its
-    constant rate and with the rate the joint accelerations leave at the stop command,
-    ``min(rate, (a_max - |q''| sigma^2) / |q'|)`` over the look-ahead."""
+    is 0 against the monitor's braking model ``sigma0 L + sigma0^2 / (2 r)`` with the rate ``r``
+    the executor gives at the stop command (:meth:`TimeScaler.braking_rate`, what the monitor
+    takes each period), and, for comparison, with the constant 4 /s of the time scale alone."""
     from skills.safety.braking import model_s, protective_stops
     from skills.safety.monitor import WholeBodyMonitor
     from skills.safety.pfl import load_limits
 
     ssm = WholeBodyMonitor(lambda t, s: None, [], load_limits()).ssm
-    rows: list[tuple[float, float, float]] = []  # (sigma0, ratio to the constant model, to the joint-limit one)
+    rows: list[tuple[float, float, float, float]] = []  # (scale, ratio to the model, to 4 /s, rate)
     for stop in protective_stops(ssm, GRIPPER.tcp_offset, 12, (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8),
                                  (1.0, 0.5, 0.25)):
         if stop.sigma0 < 0.05:
             continue
+        model = model_s(ssm, stop.sigma0, stop.rate) if stop.rate > 0 else float("inf")
         const = model_s(ssm, stop.sigma0, ssm.scale_rate)
-        joint = model_s(ssm, stop.sigma0, stop.joint_rate) if stop.joint_rate > 0 else 0.0
-        rows.append((stop.commanded, stop.run_s / const, stop.run_s / joint if joint > 0 else float("nan")))
-    print(f"monitor's braking: latency {ssm.latency * 1e3:.0f} ms, the time scale falling at {ssm.scale_rate:.0f} /s")
+        rows.append((stop.commanded, stop.run_s / model, stop.run_s / const, stop.rate))
+    print(f"monitor's braking: latency {ssm.latency * 1e3:.0f} ms, the time scale falling at the executor's rate "
+          f"(at most {ssm.scale_rate:.0f} /s)")
     print(f"{'from scale':>10s} {'stops':>6s} {'above the model':>16s} {'worst / model':>14s} "
-          f"{'worst / joint-limit model':>26s}")
+          f"{'median / model':>15s} {'least rate':>11s} {'worst / 4 /s':>13s}")
     for s0 in (1.0, 0.5, 0.25):
         sel = [r for r in rows if r[0] == s0]
-        finite = [r[2] for r in sel if np.isfinite(r[2])] or [float("nan")]
         print(f"{s0:10.2f} {len(sel):6d} {sum(r[1] > 1.0 for r in sel):16d} {max(r[1] for r in sel):14.2f} "
-              f"{max(finite):26.2f}")
-    zero = sum(not np.isfinite(r[2]) for r in rows)
-    print(f"{len(rows)} stops; {zero} where the joint limits leave no braking at the command (the move's own "
-          f"acceleration at its limit, |q''| counted whatever its sign); above the joint-limit model: "
-          f"{sum(r[2] > 1.0 for r in rows)}")
+              f"{float(np.median([r[1] for r in sel])):15.2f} {min(r[3] for r in sel):11.2f} "
+              f"{max(r[2] for r in sel):13.2f}")
+    print(f"{len(rows)} stops; above the model: {sum(r[1] > 1.0 for r in rows)}; with the rate below 4 /s: "
+          f"{sum(r[3] < ssm.scale_rate for r in rows)}; with no braking (rate 0): {sum(r[3] <= 0 for r in rows)}")
     return 0
 
 

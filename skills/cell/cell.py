@@ -41,7 +41,11 @@ from skills.motion import (
     plan_path,
     plan_point_to_point,
 )
-from skills.motion.online import BRAKING_SCALE_JERK_LIMIT, SCALE_JERK_LIMIT
+from skills.motion.online import (
+    BRAKING_ACCELERATION_FACTOR,
+    BRAKING_SCALE_JERK_LIMIT,
+    SCALE_JERK_LIMIT,
+)
 from skills.motion.validation import as_vector
 
 #: Control rate of the joint trajectory controller [Hz] (UR CB3: 8 ms period).
@@ -184,9 +188,10 @@ class Cell(CellBodies, Driving, PickAndPlace):
     def robot_state(self, planned_peak_tool_speed: float = 0.0, speed_scale: float = 1.0,
                     planned_dq: NDArray[np.float64] | None = None,
                     measured: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None,
-                    ) -> RobotState:
+                    braking: tuple[float, float] | None = None) -> RobotState:
         """The robot now; ``measured``: the joint positions, velocities and the TCP velocity in
-        the base frame (``kin.tool_velocity``) already measured since the last physics step."""
+        the base frame (``kin.tool_velocity``) already measured since the last physics step;
+        ``braking``: the executor's braking rates, now and ahead (:meth:`_braking`)."""
         if measured is None:
             q, dq = self.joint_state()
             w = self.kin.tool_velocity(q, dq)
@@ -196,7 +201,8 @@ class Cell(CellBodies, Driving, PickAndPlace):
         v = self.T_world_base[:3, :3] @ w
         return RobotState(self.sim_time_s, q, dq, T[:3, 3], v, float(np.linalg.norm(v)),
                           planned_peak_tool_speed, speed_scale,
-                          np.zeros((1, 6)) if planned_dq is None else planned_dq)
+                          np.zeros((1, 6)) if planned_dq is None else planned_dq,
+                          *((None, None) if braking is None else braking))
 
     # ------------------------------------------------------------------ stepping
     def _send(self, q: NDArray[np.float64], dq: NDArray[np.float64]) -> None:
@@ -243,12 +249,24 @@ class Cell(CellBodies, Driving, PickAndPlace):
         self._arm_from = self._arm_target
 
     @staticmethod
-    def _planned_speeds(scaler: TimeScaler) -> NDArray[np.float64]:
+    def _planned_speeds(scaler: TimeScaler, horizon_s: float = 0.0) -> NDArray[np.float64]:
         """The planned joint velocities dq/dtau [rad/s] of :meth:`TimeScaler.planned_velocities`
-        and, first, those :data:`LOOKBACK_PERIODS` control periods of trajectory time back."""
+        (over ``horizon_s``, the look-ahead at least) and, first, those
+        :data:`LOOKBACK_PERIODS` control periods of trajectory time back."""
         back = max(scaler.tau - LOOKBACK_PERIODS * CONTROL_PERIOD_S, 0.0)
         _, dq_back, _ = scaler.traj.evaluate(np.array([back]))
-        return np.vstack([np.asarray(dq_back, dtype=float).reshape(1, 6), scaler.planned_velocities()])
+        return np.vstack([np.asarray(dq_back, dtype=float).reshape(1, 6), scaler.planned_velocities(horizon_s)])
+
+    @staticmethod
+    def _braking(scaler: TimeScaler, first: bool) -> tuple[float, float, float]:
+        """The executor's braking rate [1/s] for the monitors, from any scale the time scale can
+        reach before the next sample (a rise of two control periods; at a move's first period,
+        which starts at the monitors' scale, from scale 1), the trajectory time [s] a stop at it
+        runs, and the least rate over the rest of the move from any scale the next samples'
+        rates are taken at (a rise of three periods), what the monitors steer by."""
+        rate, window = scaler.braking_rate(1.0 if first else 2.0 * CONTROL_PERIOD_S)
+        ahead, _ = scaler.braking_rate(1.0 if first else 3.0 * CONTROL_PERIOD_S, rest=True)
+        return rate, window, min(ahead, rate)
 
     def hold_steps(self, duration_s: float) -> Steps[None]:
         """Keep the arm at its last command for ``duration_s`` of sim time [s]."""
@@ -283,7 +301,8 @@ class Cell(CellBodies, Driving, PickAndPlace):
         # give in the first period and a faster-braking time scale.
         fast = any(getattr(mon, "fast_braking", False) for mon in self.monitors)
         scaler = TimeScaler(traj, self.limits, CONTROL_PERIOD_S, initial_scale=0.0 if fast else 1.0,
-                            scale_jerk=BRAKING_SCALE_JERK_LIMIT if fast else SCALE_JERK_LIMIT)
+                            scale_jerk=BRAKING_SCALE_JERK_LIMIT if fast else SCALE_JERK_LIMIT,
+                            braking_acceleration=BRAKING_ACCELERATION_FACTOR if fast else 1.0)
         t0 = self.sim_time_s
         peak_v = peak_a = peak_tool = peak_meas = track = track_tool = 0.0
         min_scale = 1.0
@@ -301,7 +320,14 @@ class Cell(CellBodies, Driving, PickAndPlace):
             # (the look-ahead joint speeds are read only by whole-body monitors, the fast-braking
             # ones), and one control period back: the measured velocity is the last physics
             # step's, which lags the last command (while braking: above it, ``LOOKBACK_PERIODS``)
-            state = self.robot_state(planned_peak, scale, self._planned_speeds(scaler) if fast else None, measured)
+            # and the executor's braking rate with the trajectory time of a stop at it (the
+            # look-ahead covers it)
+            if fast:
+                rate, window, ahead = self._braking(scaler, first)
+                state = self.robot_state(planned_peak, scale, self._planned_speeds(scaler, window), measured,
+                                         (rate, ahead))
+            else:
+                state = self.robot_state(planned_peak, scale, None, measured)
             scale = 1.0
             for mon in self.monitors:
                 s = float(mon(self.sim_time_s, state))

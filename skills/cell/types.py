@@ -55,6 +55,10 @@ class RobotState:
         planned_dq: the running trajectory's planned joint velocities dq/dtau at scale 1
             [rad/s], (k, 6) at k instants over the next part of it, now first (zeros when
             idle): robot point speeds scale with them.
+        braking_rate: the rate [1/s] at which the executor's time scale is sure to fall if a
+            stop is commanded now (:meth:`skills.motion.online.TimeScaler.braking_rate`; None
+            when not given: a monitor then takes its own constant); braking_rate_ahead: the
+            least such rate over the rest of the move (what a monitor steers by).
     """
 
     sim_time_s: float
@@ -66,6 +70,8 @@ class RobotState:
     planned_peak_tool_speed: float = 0.0
     speed_scale: float = 1.0
     planned_dq: NDArray[np.float64] = field(default_factory=lambda: np.zeros((1, 6)))
+    braking_rate: float | None = None
+    braking_rate_ahead: float | None = None
 
 
 @runtime_checkable

@@ -5,9 +5,13 @@
 - :mod:`skills.safety.pfl`: power and force limiting, the body-region limits file and the
   permissible speeds per body region;
 - :mod:`skills.safety.ssm_braking`: the whole-body protective distance with the executor's own
-  braking, and the speed that stops within a room (the clamping bound);
+  braking, the speed that stops within a room (the clamping bound) and the speed that slows to
+  another before a gap closes (the quasi-static anticipation);
 - :mod:`skills.safety.monitor`: the whole-body monitor of the cell (SSM, PFL and the clamping
-  bound combined, fail-safe, contacts) and its per-trajectory summary;
+  bound combined, with the executor's braking rate of each sample, fail-safe, contacts);
+- :mod:`skills.safety.verdicts`: its modes, per-part verdicts, per-trajectory summary and the
+  speed ratio;
+- :mod:`skills.safety.braking`: the executor's protective stops measured against its model;
 - :mod:`skills.safety.tool_monitor`: the older tool-point SSM monitor;
 - :mod:`skills.safety.summary`: its samples and reports.
 """

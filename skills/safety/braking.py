@@ -1,14 +1,15 @@
 """The executor's protective stops against the whole-body monitor's braking model.
 
 The monitor (:class:`skills.safety.ssm_braking.Ssm`) assumes that after a latency ``L`` the time
-scale falls at ``rate`` [1/s], so that from scale ``sigma0`` the trajectory time still run is
-``sigma0 L + sigma0^2 / (2 rate)``.  The executor (:class:`skills.motion.online.TimeScaler`, as
-the cell runs it under whole-body safety) also keeps every joint's acceleration within its
-limit, so the rate it keeps is at most ``min(rate, (a_max - |q''| sigma^2) / |q'|)`` over the
-look-ahead at the stop command.  :func:`protective_stops` commands stops on real planned moves
-of the cell's UR10 and measures the trajectory time run until the scale is 0; the test of the
-braking model (``tests/skills/test_safety_braking.py``) and ``tools/bench_safety.py --braking``
-both measure with it (``docs/safety.md``, "Braking")."""
+scale falls at a rate ``r`` [1/s], so that from scale ``sigma0`` the trajectory time still run
+is ``sigma0 L + sigma0^2 / (2 r)``; ``r`` is the executor's own each control period
+(:meth:`skills.motion.online.TimeScaler.braking_rate`: at most 4 /s, less where the joints'
+braking accelerations leave less, ``(a_brake - |q''| sigma^2) / |q'|`` over the stop's window).
+:func:`protective_stops` commands stops on real planned moves of the cell's UR10, run by the
+executor's time scaler as the cell runs it under whole-body safety, and measures the trajectory
+time run until the scale is 0; the test of the braking model
+(``tests/skills/test_safety_braking.py``) and ``tools/bench_safety.py --braking`` both measure
+with it (``docs/safety.md``, "Braking")."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from skills.motion.kinematics import Kinematics
-from skills.motion.online import BRAKING_SCALE_JERK_LIMIT, LOOKAHEAD_S, TimeScaler
+from skills.motion.online import BRAKING_ACCELERATION_FACTOR, BRAKING_SCALE_JERK_LIMIT, TimeScaler
 from skills.motion.planning import plan_point_to_point
 from skills.safety.ssm_braking import Ssm
 
@@ -29,12 +30,16 @@ HOME = (0.0, -1.57, 1.57, -1.57, -1.57, 0.0)
 @dataclass(frozen=True)
 class Stop:
     """One protective stop: the scale it was commanded from (``commanded``) and the scale it
-    had (``sigma0``), the trajectory time run until the scale was 0 [s], and the braking rate the
-    joint limits left at the command [1/s] (<= 0: none, the move's own acceleration at its limit)."""
+    had (``sigma0``), the trajectory time run until the scale was 0 [s], the braking rate the
+    executor gave at the command (:meth:`TimeScaler.braking_rate`, what the monitor takes) [1/s]
+    and the rate the planned joint accelerations alone would leave there (``joint_rate``,
+    ``(a_max - |q''| sigma0^2) / |q'|`` over the same window; <= 0: none, the move's own
+    acceleration at its limit)."""
 
     commanded: float
     sigma0: float
     run_s: float
+    rate: float
     joint_rate: float
 
 
@@ -59,19 +64,20 @@ def protective_stops(ssm: Ssm, tcp_offset_m: float, moves: int, fractions: Seque
         for frac in fractions:
             for s0 in scales:
                 sc = TimeScaler(traj, limits, ssm.control_period, initial_scale=s0,
-                                scale_jerk=BRAKING_SCALE_JERK_LIMIT)
+                                scale_jerk=BRAKING_SCALE_JERK_LIMIT, braking_acceleration=BRAKING_ACCELERATION_FACTOR)
                 while sc.tau < frac * traj.duration_s:
                     sc.step(s0)
                 sigma0, tau0 = sc.sigma, sc.tau
-                taus = np.linspace(sc.tau, min(sc.tau + LOOKAHEAD_S, traj.duration_s), 9)
+                rate, window = sc.braking_rate()
+                taus = np.linspace(sc.tau, min(sc.tau + window, traj.duration_s), 9)
                 _, dq, ddq = traj.evaluate(taus)
                 room = (sc.a_max[None, :] - np.abs(ddq) * sigma0**2) / np.maximum(np.abs(dq), 1e-9)
-                rate = float(min(ssm.scale_rate, room.min()))
+                joint_rate = float(min(ssm.scale_rate, room.min()))
                 while sc.sigma > 0.0 and sc.tau < traj.duration_s - 1e-12:
                     sc.step(0.0)
                 if sc.sigma > 0.0:  # the move ended first
                     continue
-                out.append(Stop(s0, sigma0, sc.tau - tau0, rate))
+                out.append(Stop(s0, sigma0, sc.tau - tau0, rate, joint_rate))
     return out
 
 

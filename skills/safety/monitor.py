@@ -10,10 +10,12 @@ executor a speed scale in [0, 1].  For every body part ``i`` at distance ``d_i``
   with the executor's own braking fits, ``S_p(v) + (K + v) P <= d_i`` with
 
       S_p(v) = K (T_r + T_s(v)) + v T_r + S_s(v) + C + Z_d + Z_r,
-      T_s(v) = L + v / a,   S_s(v) = v L + v^2 / (2 a)   (v up to the planned speed n, a = 4 n)
-      T_s(v) = L + 1 / 4,   S_s(v) = v T_s              (beyond it)
+      T_s(v) = L + v / a,   S_s(v) = v L + v^2 / (2 a)   (v up to the planned speed n, a = r n)
+      T_s(v) = L + 1 / r,   S_s(v) = v T_s              (beyond it)
 
-  (``L``, ``a``: the executor's braking latency and deceleration, :class:`Ssm`; ``P``
+  (``L``, ``a``: the executor's braking latency and deceleration, :class:`Ssm`; ``r`` the
+  rate at which the executor's time scale is sure to fall, given with each sample
+  (``Proximity.braking_rate``, at most 4 /s; :attr:`WholeBodyMonitor.braking`); ``P``
   the control period, so that the next period is covered too; ``K`` by ISO 13855's rule);
 - **PFL**: ``v_pfl,i`` from the body-region limits file, ``F / sqrt(mu k)`` with the robot's
   effective mass ``M/2 + payload``, the quasi-static force where the part could be clamped and
@@ -44,7 +46,13 @@ executor a speed scale in [0, 1].  For every body part ``i`` at distance ``d_i``
   the parts of ``f min(allowed_i, clamping bound ahead) / n_i`` (``n_i``: the planned speed at
   scale 1 of the robot geometry near the part, ``f`` = :data:`SPEED_PLANNING_FRACTION`;
   :meth:`WholeBodyMonitor.scale_speed`), and of the tool speed limit over the tool's planned
-  speed.
+  speed; the allowed speed there with the least braking rate over the rest of the move
+  (``Proximity.braking_rate_ahead``, :attr:`WholeBodyMonitor.steering`), so that a later
+  sample's rate does not leave the speed above its allowed one;
+- **quasi-static speed ahead**: a part that is not clamped only because it is beyond the
+  clamping check range (``clampable``: by the table or a fixed part) gets the quasi-static PFL
+  speed at once when it comes within it; the scale slows its robot point to that speed before
+  the part and the point can have closed the gap to the range (:meth:`Ssm.slowing_speed`).
 
 Mode of a sample: ``stopped`` (scale 0), ``pfl`` (some part is nearer than SSM allows for the
 speed its nearest robot point is given: contact is possible and PFL bounds it),
@@ -68,11 +76,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import replace
 from typing import Any
 
 from skills.safety.pfl import BodyRegionLimit, effective_robot_mass
-from skills.safety.proximity import Proximity, RegionProximity
+from skills.safety.proximity import CLAMP_CHECK_RANGE_M, Proximity, RegionProximity
 from skills.safety.separation import (
     CONTROL_PERIOD,
     RESUME_HYSTERESIS,
@@ -80,17 +88,19 @@ from skills.safety.separation import (
     SsmParameters,
 )
 from skills.safety.ssm_braking import Ssm, human_speed
+from skills.safety.verdicts import (
+    MODES,
+    STANDSTILL_POINT_SPEED,
+    RegionVerdict,
+    TrajectorySafety,
+    speed_ratio,
+)
 
-MODES = ("free", "ssm_reduced", "pfl", "stopped")
 #: A protective stop for a keep-out part (head, neck) holds until the part is
 #: ``RESUME_HYSTERESIS`` beyond the protective distance, or for this long [s] and then as soon as
 #: SSM allows any speed again (beyond S_p at rest): a robot that stopped just inside S_p with the
 #: person still would otherwise never move again (it cannot move away while stopped).
 RESUME_HOLD_S = 0.5
-#: A robot point slower than this [m/s] counts as standing still for the speed ratio: the
-#: position controller's settling at the end of a move (measured: up to about 2 mm/s), a
-#: tenth of UR's 50 mm/s tool-speed safety tolerance (REFERENCE.md).
-STANDSTILL_POINT_SPEED = 0.005
 #: The scale keeps a robot point within the clamping bound this many control periods ahead:
 #: from one sample to the next the bound's room falls by the period's travel, and at the first
 #: contact by up to one period's more (the whole period counts as compression).  With the
@@ -108,72 +118,7 @@ CLAMP_ANTICIPATION_M = 0.5
 CLAMP_ANTICIPATION_SPEED = 0.1
 
 
-@dataclass
-class TrajectorySafety:
-    """The summary of every sample of one motion (the ``safety`` object of a trajectory record)."""
-
-    samples: int = 0
-    time_s: dict[str, float] = field(default_factory=lambda: dict.fromkeys(MODES, 0.0))
-    max_speed_ratio: float = 0.0
-    min_separation_m: float | None = None
-    nearest: dict[str, str] | None = None
-    contacts: int = 0
-    max_contact_force_n: float = 0.0
-    max_contact_force_region: str | None = None
-    max_contact_force_ratio: float = 0.0
-    violations: int = 0
-    faults: int = 0
-
-    def as_dict(self) -> dict[str, Any]:
-        return {
-            "samples": self.samples,
-            "time_s": {m: round(self.time_s[m], 6) for m in MODES},
-            "max_speed_ratio": round(self.max_speed_ratio, 6),
-            "min_separation_m": None if self.min_separation_m is None else round(self.min_separation_m, 6),
-            "nearest": self.nearest,
-            "contacts": self.contacts,
-            "max_contact_force_n": round(self.max_contact_force_n, 6),
-            "max_contact_force_region": self.max_contact_force_region,
-            "max_contact_force_ratio": round(self.max_contact_force_ratio, 6),
-            "violations": self.violations,
-            "faults": self.faults,
-        }
-
-
-@dataclass(frozen=True)
-class RegionVerdict:
-    """What the monitor decided for one body part at one sample."""
-
-    part: str
-    allowed_speed: float
-    ssm_speed: float
-    pfl_speed: float
-    #: ``v_clamp`` [m/s] where the part could be clamped (None elsewhere): the bound on the
-    #: robot point's approach component into the part, from the compression ``compression_m``
-    #: [m] the robot has driven into it (0 out of contact), the point's speed and the part's
-    #: approach speed ``human_approach_speed`` [m/s] (measured, or ISO 13855's K).
-    clamp_speed: float | None
-    compression_m: float
-    human_approach_speed: float
-    speed_ratio: float
-    contact_force_n: float | None
-    contact_force_ratio: float | None
-
-
 Measure = Callable[[float, Any], Proximity]
-
-
-def speed_ratio(speed: float, allowed: float, approach: float = 0.0, clamp: float | None = None) -> float:
-    """A robot point's speed ratio: its speed over its part's allowed speed, and where the part
-    could be clamped (``clamp``: the bound on the approach component) also its approach speed
-    over that bound, the larger; a speed (or an approach) of at most
-    :data:`STANDSTILL_POINT_SPEED` counts as 0 (inf where the bound is 0 and it is faster)."""
-    if speed <= STANDSTILL_POINT_SPEED:
-        return 0.0
-    ratio = math.inf if allowed <= 0 else speed / allowed
-    if clamp is not None and approach > STANDSTILL_POINT_SPEED:
-        ratio = max(ratio, math.inf if clamp <= 0 else approach / clamp)
-    return ratio
 
 
 class WholeBodyMonitor:
@@ -198,6 +143,12 @@ class WholeBodyMonitor:
         rate = SCALE_RATE_LIMIT if scale_rate is None else scale_rate
         lat = control_period + 2.0 * rate / BRAKING_SCALE_JERK_LIMIT if latency is None else latency
         self.ssm = Ssm(params or SsmParameters(), lat, rate, control_period)
+        #: The braking of the current sample: ``ssm`` with the executor's braking rate of the
+        #: sample (``Proximity.braking_rate``, at most ``scale_rate``; ``ssm`` itself without one).
+        self.braking = self.ssm
+        #: The braking the scale steers by: ``ssm`` with ``Proximity.braking_rate_ahead`` (the
+        #: least rate over the rest of the move, at most the sample's; the sample's without one).
+        self.steering = self.ssm
         self.control_period = control_period
         self.on_sample = on_sample
         #: The executor starts each move at this monitor's first scale and brakes with the
@@ -261,6 +212,11 @@ class WholeBodyMonitor:
         if missing:
             return f"missing body part(s): {', '.join(missing)}"
         numbers = [prox.payload_kg, prox.tool_nominal_speed, prox.tool_speed]
+        for rate in (prox.braking_rate, prox.braking_rate_ahead):
+            if rate is not None:
+                numbers.append(rate)
+                if math.isfinite(rate) and not rate > 0.0:
+                    return f"the executor gives no braking (rate {rate!r} /s)"
         for r in prox.regions:
             if r.region not in self.limits:
                 return f"{r.part}: region {r.region!r} not in the limits file"
@@ -273,12 +229,16 @@ class WholeBodyMonitor:
             return "a negative mass or speed"
         return None
 
+    def _at(self, rate: float | None) -> Ssm:
+        """``ssm`` with the braking ``rate`` [1/s] (at most its own; its own for None)."""
+        return self.ssm if rate is None or rate >= self.ssm.scale_rate else replace(self.ssm, scale_rate=rate)
+
     def allowed(self, r: RegionProximity, robot_mass: float) -> tuple[float, float, float]:
         """``(allowed, v_ssm, v_pfl)`` [m/s] for one body part: the allowed speed of its
         nearest robot point, ``max(v_ssm, v_pfl)`` (where the part could be clamped the
         point's approach component has its own bound, :meth:`approach_limit`)."""
         lim = self.limits[r.region]
-        v_ssm = self.ssm.speed(r.distance, r.scaling_speed)
+        v_ssm = self.braking.speed(r.distance, r.scaling_speed)
         v_pfl = 0.0 if lim.keep_out else lim.max_speed(robot_mass, r.clamped)
         return max(v_ssm, v_pfl), v_ssm, v_pfl
 
@@ -287,14 +247,27 @@ class WholeBodyMonitor:
         """The speed [m/s] the scale is computed from for one body part (``f`` x it over the
         planned speed ``n``; before a keep-out part's hold): the allowed speed, where the part
         could be clamped at most the clamping bound two periods ahead (module doc)."""
-        return self._steer(r, compression_m, person_speed, *self.allowed(r, robot_mass))
+        return self._steer(r, compression_m, person_speed, robot_mass, *self.allowed(r, robot_mass))
 
-    def _steer(self, r: RegionProximity, compression_m: float, person_speed: float, allowed: float,
-               v_ssm: float, v_pfl: float) -> float:
-        ahead = self.clamp_speed(r, compression_m, CLAMP_SCALE_AHEAD_PERIODS * self.control_period,
-                                 commanded=True, person_speed=person_speed,
-                                 anticipate=person_speed >= CLAMP_ANTICIPATION_SPEED)
-        return allowed if ahead is None else min(allowed, ahead)
+    def _steer(self, r: RegionProximity, compression_m: float, person_speed: float, robot_mass: float,
+               allowed: float, v_ssm: float, v_pfl: float) -> float:
+        ahead_s = CLAMP_SCALE_AHEAD_PERIODS * self.control_period
+        # (a part this fast covers the clamping gap within the longest stop at this braking)
+        t = self.ssm.params.reaction_time + self.ssm.latency + self.control_period
+        fast = CLAMP_ANTICIPATION_SPEED * (t + 1.0 / self.ssm.scale_rate) / (t + 1.0 / self.steering.scale_rate)
+        ahead = self.clamp_speed(r, compression_m, ahead_s, commanded=True, person_speed=person_speed,
+                                 anticipate=person_speed >= fast, braking=self.steering)
+        steer = allowed if ahead is None else min(allowed, ahead)
+        lim = self.limits[r.region]
+        if r.clampable and not r.clamped and not lim.keep_out:
+            # beyond the clamping check range by a fixed surface or part: once in range the
+            # quasi-static speed applies at once, so the scale slows to it before the part can
+            # have closed the gap to the range
+            quasi = lim.max_speed(robot_mass, True)
+            if steer > quasi:
+                gap = r.distance - CLAMP_CHECK_RANGE_M
+                steer = min(steer, self.steering.slowing_speed(gap, quasi, r.scaling_speed, person_speed, ahead_s))
+        return steer
 
     def _room(self, r: RegionProximity, compression_m: float, anticipate: bool = False) -> float | None:
         """``max(d, 0) + F_qs / k - x`` [m] of a part that could be clamped (None for one that
@@ -307,21 +280,22 @@ class WholeBodyMonitor:
 
     def clamp_speed(self, r: RegionProximity, compression_m: float = 0.0, ahead_s: float = 0.0,
                     commanded: bool = False, person_speed: float = 0.0,
-                    anticipate: bool = False) -> float | None:
+                    anticipate: bool = False, braking: Ssm | None = None) -> float | None:
         """The clamping bound on the whole speed [m/s] of a point moving straight into a part
         that could be clamped (None for one that cannot, or a keep-out part): it stops within
         the separation, less the part's own travel at ``person_speed`` (down to contact), plus
         what is left of the allowed compression, ``max(d - v_h (t + v/a), 0) + F_qs / k - x``
         (module doc; ``ahead_s`` and ``commanded`` as in :meth:`Ssm.stopping_speed`).  What
         the scale keeps to; ``anticipate``: also for a part that is not clamped now (it could be
-        by the time the robot stops: :data:`CLAMP_ANTICIPATION_M`)."""
+        by the time the robot stops: :data:`CLAMP_ANTICIPATION_M`); ``braking``: another than
+        the sample's (:attr:`steering`)."""
         if anticipate and not r.clamped and r.distance > CLAMP_ANTICIPATION_M:
             return None
         room = self._room(r, compression_m, anticipate)
         if room is None:
             return None
-        return self.ssm.stopping_speed(room, r.scaling_speed, ahead_s, commanded, person_speed,
-                                       gap=max(r.distance, 0.0))
+        return (braking or self.braking).stopping_speed(room, r.scaling_speed, ahead_s, commanded, person_speed,
+                                                        gap=max(r.distance, 0.0))
 
     def approach_limit(self, r: RegionProximity, compression_m: float = 0.0,
                        person_speed: float = 0.0) -> float | None:
@@ -331,7 +305,7 @@ class WholeBodyMonitor:
         room = self._room(r, compression_m)
         if room is None:
             return None
-        return self.ssm.approach_limit(room, r.speed, r.scaling_speed, person_speed, gap=max(r.distance, 0.0))
+        return self.braking.approach_limit(room, r.speed, r.scaling_speed, person_speed, gap=max(r.distance, 0.0))
 
     def person_speed(self, r: RegionProximity, t: float) -> float:
         """The part's own approach speed towards its nearest robot point [m/s], ``>= 0``:
@@ -346,6 +320,9 @@ class WholeBodyMonitor:
 
     def _decide(self, prox: Proximity) -> tuple[float, str, list[RegionVerdict]]:
         f = SPEED_PLANNING_FRACTION
+        self.braking = self._at(prox.braking_rate)
+        self.steering = self._at(prox.braking_rate if prox.braking_rate_ahead is None else
+                                 min(prox.braking_rate_ahead, self.braking.scale_rate))
         m_r = effective_robot_mass(prox.payload_kg)
         tool_limit = self.ssm.params.tool_speed_limit
         scale = 1.0 if prox.tool_nominal_speed <= 0 else min(1.0, f * tool_limit / prox.tool_nominal_speed)
@@ -376,13 +353,19 @@ class WholeBodyMonitor:
                     self._stopped.setdefault(r.part, prox.time_s)
                 elif r.part in self._stopped:
                     held = prox.time_s - self._stopped[r.part]
-                    if r.distance < self.ssm.protective_distance(0.0, r.scaling_speed)[0] + RESUME_HYSTERESIS \
+                    if r.distance < self.braking.protective_distance(0.0, r.scaling_speed)[0] + RESUME_HYSTERESIS \
                             and held < RESUME_HOLD_S - 1e-9:
                         allowed = v_ssm = 0.0
                     else:
                         del self._stopped[r.part]
-            # the scale keeps the point within the clamping bound of the next sample too
-            steer = allowed if lim.keep_out else self._steer(r, x, person[r.part], allowed, v_ssm, v_pfl)
+            # the scale steers by the braking ahead (at most the sample's, which the next samples'
+            # then do not fall below), and keeps the point within the clamping bound of the next
+            # sample too
+            steer = allowed
+            if self.steering is not self.braking and allowed > 0.0:
+                steer = max(self.steering.speed(r.distance, r.scaling_speed), v_pfl)
+            if not lim.keep_out:
+                steer = self._steer(r, x, person[r.part], m_r, steer, v_ssm, v_pfl)
             s = 1.0 if r.scaling_speed <= 0 else f * steer / r.scaling_speed
             if s < scale:
                 scale = s
@@ -441,5 +424,5 @@ class WholeBodyMonitor:
         tr.violations += int(violation)
 
 
-__all__ = ["CLAMP_ANTICIPATION_M", "CLAMP_ANTICIPATION_SPEED", "CLAMP_SCALE_AHEAD_PERIODS", "MODES", "RegionVerdict", "Ssm", "TrajectorySafety", "WholeBodyMonitor",
-           "human_speed", "speed_ratio"]
+__all__ = ["CLAMP_ANTICIPATION_M", "CLAMP_ANTICIPATION_SPEED", "CLAMP_SCALE_AHEAD_PERIODS", "MODES", "RegionVerdict",
+           "STANDSTILL_POINT_SPEED", "Ssm", "TrajectorySafety", "WholeBodyMonitor", "human_speed", "speed_ratio"]

@@ -14,6 +14,10 @@ from numpy.typing import NDArray
 
 Vec = NDArray[np.float64]
 
+#: A body part counts as clamped (``RegionProximity.clamped``) only within this distance [m] of
+#: the robot (beyond it SSM rules; the monitor anticipates the part coming within it).
+CLAMP_CHECK_RANGE_M = 0.5
+
 
 @dataclass(frozen=True)
 class RegionProximity:
@@ -28,7 +32,9 @@ class RegionProximity:
     the scale is computed from, so that a faster link that is nearly as near is covered too);
     ``speed`` [m/s]: the measured speed of the robot point; ``approach_speed`` [m/s]: the
     robot point's speed into the body along the contact normal (> 0: closing); ``clamped``: the
-    part is near a fixed surface or part, where it could be pinched (quasi-static limits).
+    part is near a fixed surface or part, where it could be pinched (quasi-static limits);
+    ``clampable``: it is near one, whatever its distance to the robot (it would be ``clamped``
+    once the robot came within the clamping check range: what the monitor anticipates).
     """
 
     part: str
@@ -42,19 +48,26 @@ class RegionProximity:
     speed: float
     approach_speed: float
     clamped: bool
+    clampable: bool = False
 
 
 @dataclass(frozen=True)
 class Proximity:
     """One control period's view: the time [s] the distances were measured at, one entry per
     body part, the robot's payload [kg] (gripper and carried part), the tool's planned speed at
-    scale 1 [m/s] and its measured speed [m/s]."""
+    scale 1 [m/s] and its measured speed [m/s]; ``braking_rate`` [1/s]: the rate at which the
+    executor's time scale is sure to fall if a stop is commanded now
+    (:meth:`skills.motion.online.TimeScaler.braking_rate`; None: the monitor's own constant);
+    ``braking_rate_ahead`` [1/s]: the least such rate over the rest of the move (what the
+    monitor's scale steers by; None: ``braking_rate``)."""
 
     time_s: float
     regions: tuple[RegionProximity, ...]
     payload_kg: float
     tool_nominal_speed: float
     tool_speed: float
+    braking_rate: float | None = None
+    braking_rate_ahead: float | None = None
 
 
-__all__ = ["Proximity", "RegionProximity"]
+__all__ = ["CLAMP_CHECK_RANGE_M", "Proximity", "RegionProximity"]

@@ -2,7 +2,8 @@
 (:class:`Ssm`), the speed from which a robot point stops within a given room
 (:meth:`Ssm.stopping_speed`, what the monitor's scale keeps to near a clamped part) and the
 bound on its approach component at a given speed (:meth:`Ssm.approach_limit`, the monitor's
-clamping bound).  See :mod:`skills.safety.monitor`.
+clamping bound), and the speed from which it slows to a lower one before a part closes a gap
+(:meth:`Ssm.slowing_speed`, how the monitor anticipates the quasi-static speed).  See :mod:`skills.safety.monitor`.
 """
 
 from __future__ import annotations
@@ -132,6 +133,26 @@ class Ssm:
             stop = 1.0 / self.scale_rate
             robot = t + stop
         return max(0.0, (max(g - h * (t + stop), 0.0) + room - g) / robot)
+
+    def slowing_speed(self, gap: float, target: float, n: float, person_speed: float,
+                      ahead_s: float = 0.0) -> float:
+        """The largest speed [m/s] of a robot point whose planned speed at scale 1 is ``n``
+        [m/s] from which it slows to ``target`` [m/s] before a body part ``gap`` [m] away
+        (from where ``target`` applies) can have closed it, the part at ``person_speed`` and
+        the point at most at its speed: ``(v_h + v) (t + (v - target) / a) <= gap`` with ``t =
+        T_r + L + P + ahead_s`` and ``a = scale_rate n`` (the root ``v*``), at least
+        ``target`` (from which nothing needs slowing)."""
+        h = max(person_speed, 0.0)
+        q = max(target, 0.0)
+        if not n > 0.0 or not gap > 0.0:
+            return q
+        t = self.params.reaction_time + self.latency + self.control_period + ahead_s
+        a = self.scale_rate * n
+        # (h + v)(a t + v - q) = gap a:  v^2 + B v + C = 0
+        b = a * t - q + h
+        c = h * (a * t - q) - gap * a
+        v = 0.5 * (-b + math.sqrt(b * b - 4.0 * c)) if b * b - 4.0 * c >= 0.0 else 0.0
+        return max(q, v)
 
     def speed(self, distance: float, n: float) -> float:
         """The largest speed [m/s] whose protective distance fits in ``distance`` [m] (0: none)."""

@@ -103,10 +103,14 @@ class AuditRecorder:
         if prox is not None:
             by_part = {v.part: v for v in verdicts}
             record["payload_kg"] = _r(prox.payload_kg)
+            # the braking rate the monitor took at this sample (the executor's, at most the
+            # header's scale_rate_per_s)
+            record["braking_rate_per_s"] = _r(self.world.monitor.braking.scale_rate)
             record["nearest"] = [{
                 "part": r.part, "region": r.region, "robot_link": r.robot_link, "distance": _r(r.distance),
                 "robot_point": _v(r.robot_point), "human_point": _v(r.human_point),
                 "nominal_speed": _r(r.scaling_speed), "speed": _r(r.speed), "clamped": r.clamped,
+                "clampable": r.clampable,
                 "allowed_speed": _r(by_part[r.part].allowed_speed),
                 "ssm_speed": _r(by_part[r.part].ssm_speed), "pfl_speed": _r(by_part[r.part].pfl_speed),
                 "approach_speed": _r(r.approach_speed), "compression_m": _r(by_part[r.part].compression_m),

@@ -11,7 +11,9 @@ serial chain ``sum_j dq_j a_j x (p - o_j)``) and at time scale 1: the largest of
 ``|sum_j dq_j a_j x (p - o_j)|`` with the running trajectory's planned ``dq/dtau`` at 9 instants
 over the next 0.3 s of it (the planned velocity itself, signs included); whether the part is within :data:`CLAMP_GAP_M` of the table top or of a part
 the person does not hold (where it could be pinched; the parts by their enclosing capsules, so
-it errs towards clamped); and the robot point's speed into the body along the normal.
+it errs towards clamped; and whether it would be, were it in range: ``clampable``); the robot
+point's speed into the body along the normal; and the executor's braking rate carried with the
+robot state (``RobotState.braking_rate``).
 
 Cost: one ``getLinkStates`` call and a few numpy operations a period (``tools/bench_safety.py
 --distances`` measures it against pybullet's ``getClosestPoints`` from every link).
@@ -29,7 +31,7 @@ from skills.cell.cell import TABLE_CENTER, TABLE_SIZE
 from skills.cell.gripper import GRIPPER
 from skills.human.body import BodyPart
 from skills.safety.capsules import capsule_distances
-from skills.safety.proximity import Proximity, RegionProximity
+from skills.safety.proximity import CLAMP_CHECK_RANGE_M, Proximity, RegionProximity
 from skills.simworld.robot_capsules import LinkCapsule, fit_link_capsules, part_capsule
 
 #: Farthest distance [m] reported; a part farther from the robot counts as this far.
@@ -42,8 +44,6 @@ LOOKAHEAD_M = 0.10
 #: the time scale changes (the position controller's lag; ``tools/bench_safety.py`` reports the
 #: worst speed ratio); the speeds at scale 1 are taken this much higher.
 TRACKING_MARGIN = 0.08
-#: Clamping is checked for parts within this distance [m] of the robot (beyond it SSM rules).
-CLAMP_CHECK_RANGE_M = 0.5
 _TABLE_TOP = TABLE_CENTER[2] + TABLE_SIZE[2] / 2.0
 _TABLE_LO = np.array([TABLE_CENTER[0] - TABLE_SIZE[0] / 2.0, TABLE_CENTER[1] - TABLE_SIZE[1] / 2.0])
 _TABLE_HI = np.array([TABLE_CENTER[0] + TABLE_SIZE[0] / 2.0, TABLE_CENTER[1] + TABLE_SIZE[1] / 2.0])
@@ -199,15 +199,17 @@ class CellProximity:
             & np.all(low[:, :2] <= _TABLE_HI + (hr + CLAMP_GAP_M)[:, None], axis=1)
         in_range = dmin < CLAMP_CHECK_RANGE_M
         by_table = (low[:, 2] - hr <= _TABLE_TOP + CLAMP_GAP_M) & on_table
-        # The gap to the parts the person does not hold, for the parts in range that the table
-        # does not already clamp (each body part's distances are its own).
+        # The gap to the parts the person does not hold, for the parts that the table does not
+        # already clamp (each body part's distances are its own): in range, where the part is
+        # clamped; beyond it, where it would be once in range (the monitor anticipates that).
         fixed = [n for n in sorted(cell.part_ids) if n not in held and n not in carried]
         clamp_gap = np.full(n_h, np.inf)
-        check = np.flatnonzero(in_range & ~by_table)
+        check = np.flatnonzero((dmin < QUERY_DISTANCE_M) & ~by_table)
         if fixed and check.size:
             fa, fb, fr = self._world_capsules(fixed)
             clamp_gap[check] = capsule_distances(fa, fb, fr, ha[check], hb[check], hr[check])[0].min(axis=0)
-        clamped = in_range & (by_table | (clamp_gap <= CLAMP_GAP_M))
+        clampable = by_table | (clamp_gap <= CLAMP_GAP_M)
+        clamped = in_range & clampable
         regions = []
         for i in sorted(range(n_h), key=lambda j: parts[j].name):
             part, best, dist = parts[i], int(best_of[i]), float(dmin[i])
@@ -218,8 +220,12 @@ class CellProximity:
                 continue
             regions.append(RegionProximity(part.name, part.region, dist, labels[best], pr[best, i], ph[best, i],
                                            float(bounds[best, i]), float(scaling[i]),
-                                           float(speed[i]), float(approach[i]), bool(clamped[i])))
-        return Proximity(float(t), tuple(regions), payload, tool_nom, float(state.tool_speed))
+                                           float(speed[i]), float(approach[i]), bool(clamped[i]),
+                                           bool(clampable[i])))
+        rate = getattr(state, "braking_rate", None)
+        ahead = getattr(state, "braking_rate_ahead", None)
+        return Proximity(float(t), tuple(regions), payload, tool_nom, float(state.tool_speed),
+                         None if rate is None else float(rate), None if ahead is None else float(ahead))
 
 
-__all__ = ["CLAMP_GAP_M", "LOOKAHEAD_M", "QUERY_DISTANCE_M", "CellProximity"]
+__all__ = ["CLAMP_CHECK_RANGE_M", "CLAMP_GAP_M", "LOOKAHEAD_M", "QUERY_DISTANCE_M", "CellProximity"]

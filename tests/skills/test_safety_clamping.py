@@ -9,16 +9,17 @@ own compression model."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from skills.motion.online import BRAKING_SCALE_JERK_LIMIT, TimeScaler
+from skills.motion.online import BRAKING_ACCELERATION_FACTOR, BRAKING_SCALE_JERK_LIMIT, TimeScaler
 from skills.motion.robot import Limits
 from skills.motion.trajectory import Trajectory
 from skills.safety.monitor import WholeBodyMonitor
 from skills.safety.pfl import effective_robot_mass, load_limits
-from skills.safety.proximity import Proximity, RegionProximity
+from skills.safety.proximity import CLAMP_CHECK_RANGE_M, Proximity, RegionProximity
 from skills.safety.separation import SsmParameters
 
 LIMITS = load_limits()
@@ -206,3 +207,82 @@ def test_driving_into_a_clamped_lower_arm_stays_below_its_limit(n, gap):
     assert summary["max_speed_ratio"] <= 1.0 and summary["violations"] == 0
     assert path[-1] - gap <= lim.allowed_compression_m  # driven in less than 4 mm
     assert speeds[-1] < 0.005  # at rest against the arm
+
+
+
+def _approach_clampable_hand(n: float, d0: float, person: float, until: float = 0.30):
+    """A robot point planned at ``n`` [m/s] moving straight at a hand that lies on the table
+    (``clampable``) ``d0`` [m] away and comes towards it at ``person`` [m/s], the executor's time
+    scaler re-timing the move to the monitor's scale every period; the hand counts as clamped
+    (the quasi-static PFL speed) once within the clamping check range, as the cell's proximity
+    reports it.  Runs until the hand is ``until`` [m] away; returns the monitor's summary and
+    the point's least and largest speed [m/s] within the range."""
+    state = {"s": 0.0, "v": 0.0, "h": 0.0}
+
+    def distance():
+        return d0 - state["s"] - state["h"]
+
+    def measure(t, _):
+        d, p = distance(), np.zeros(3)
+        hand = RegionProximity("right_hand", "hand", d, "part:leg", p, p, n, n, state["v"], state["v"],
+                               d < CLAMP_CHECK_RANGE_M, True)
+        return Proximity(t, (hand, _head()), PAYLOAD, 0.1, 0.0, scaler.braking_rate(2 * P)[0])
+
+    mon = WholeBodyMonitor(measure, ("head", "right_hand"), LIMITS, params=SsmParameters(reaction_time=T_R))
+    limits = Limits((-10.0,), (10.0,), (10.0,), (1000.0,), (1e5,), 1.0)
+    scaler = TimeScaler(_straight(n, d0 + 1.0), limits, P, initial_scale=0.0,
+                        scale_jerk=BRAKING_SCALE_JERK_LIMIT, braking_acceleration=BRAKING_ACCELERATION_FACTOR)
+    mon(-P, None)  # (a sample before: the hand's own approach is measured from the first on)
+    mon.start_trajectory()
+    inside = []
+    k = 0
+    while distance() > until:
+        scale = mon(k * P, None)
+        if k == 0:
+            scaler.sigma = scale
+        if distance() < CLAMP_CHECK_RANGE_M:
+            inside.append(state["v"])
+        cmd = scaler.step(scale)
+        state["s"], state["v"] = float(cmd.q[0]), float(cmd.dq[0])
+        state["h"] += person * P
+        k += 1
+    return mon.trajectory_summary(), min(inside, default=math.nan), max(inside, default=math.nan)
+
+
+@pytest.mark.parametrize(("n", "person"), [(1.2, 0.0), (1.2, 0.5), (0.9, 1.2)])
+def test_the_quasi_static_speed_is_anticipated(n, person):
+    # A hand on the table comes within the clamping check range of a robot point moving at it
+    # (the carried leg of the bench plan, seed 1): its allowed speed steps from the transient
+    # PFL speed (1.35 m/s) to the quasi-static one (0.67 m/s) within one period.  The scale
+    # slows the point to the quasi-static speed before the hand can be in range, from as far
+    # as the hand's approach and the point's braking need, and not earlier than that.
+    m_r = effective_robot_mass(PAYLOAD)
+    quasi = LIMITS["hand"].max_speed(m_r, clamped=True)
+    transient = LIMITS["hand"].max_speed(m_r, clamped=False)
+    assert quasi < 0.8 < n < transient
+    summary, slowest, fastest = _approach_clampable_hand(n, 1.2, person)
+    assert summary["violations"] == 0 and summary["faults"] == 0
+    assert summary["max_speed_ratio"] <= 1.0
+    assert fastest <= quasi
+    # the point kept most of the quasi-static speed within the range (SSM and the hand's
+    # approach lower it as the distance falls, not a stop)
+    assert slowest > 0.0
+    # far from the range nothing is anticipated: at 1.2 m with the hand still, the point runs
+    # at its full planned speed for a while
+    far, _, _ = _approach_clampable_hand(n, 1.5, 0.0, until=1.4)
+    assert far["time_s"]["free"] > 0.0
+
+
+def test_slowing_speed_by_hand():
+    # the largest v from which a point planned at n = 1 m/s slows to q = 0.67 m/s (a = 4 n after
+    # t = T + 2P) before a part 0.2 m from the range, at 0.5 m/s, and the point close the gap
+    mon = _monitor()
+    t, a, q, h, g = T + 2 * P, RATE * 1.0, 0.67, 0.5, 0.2
+    v = mon.ssm.slowing_speed(g, q, 1.0, h, 2 * P)
+    assert v > q
+    assert (h + v) * (t + (v - q) / a) == pytest.approx(g)
+    # nearer, nothing faster than q; with no gap left, q itself; a slower braking rate allows less
+    assert mon.ssm.slowing_speed(0.05, q, 1.0, h, 2 * P) == q
+    assert mon.ssm.slowing_speed(0.0, q, 1.0, h) == q
+    slow = replace(mon.ssm, scale_rate=1.0).slowing_speed(g, q, 1.0, h, 2 * P)
+    assert q < slow < v

@@ -16,6 +16,7 @@ from knowledge.recipe import load_recipe
 from skills.behaviours import StepSkill, skill_tree
 from skills.cell.manipulation import GRASP_SLIP_TOLERANCE_M
 from skills.execution import WorldExecutor
+from skills.motion.online import BRAKING_ACCELERATION_FACTOR
 from skills.simworld import SimWorld
 from skills.world import STOPPED
 
@@ -42,9 +43,11 @@ def test_the_heater_recipe_reaches_the_final_state() -> None:
     with SimWorld(recipe.model, seed=0) as world:
         run_actions(world, [a.id for a in recipe.actions])
         assert world.state().is_final(MODEL)
-        # every trajectory verified and reported, with the human's separation
-        assert world.reports and all(r.peak_velocity_ratio <= 1.0 and r.peak_acceleration_ratio <= 1.0
-                                     for r in world.reports)
+        # every trajectory verified and reported, with the human's separation; the commands'
+        # accelerations within the limits, and while braking under whole-body safety within
+        # the braking accelerations (skills.motion.online)
+        assert world.reports and all(r.peak_velocity_ratio <= 1.0 for r in world.reports)
+        assert all(r.peak_acceleration_ratio <= BRAKING_ACCELERATION_FACTOR + 1e-9 for r in world.reports)
         assert all(r.min_separation is not None for r in world.reports)
 
 

@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def _speed_ssm(d: float, n: float, c: dict) -> float:
     """The largest v with S(v) <= d, S(v) = K (T_r + L + P) + v (T_r + L + P) + K v / a
     + v^2 / (2 a) + C + Z_d + Z_r with a = rate * n for v <= n, and with the braking time
-    L + 1/rate beyond; K = 2.0 within 0.5 m, 1.6 beyond 0.5 m + the band, linear between
+    L + 1/rate beyond (rate: the sample's braking rate); K = 2.0 within 0.5 m, 1.6 beyond 0.5 m + the band, linear between
     (1.6 throughout where S at rest with K = 2.0 exceeds 0.5 m)."""
     t = c["reaction_time_s"] + c["braking_latency_s"] + c["control_period_s"]
     z = c["intrusion_m"] + c["human_uncertainty_m"] + c["robot_uncertainty_m"]
@@ -220,7 +220,13 @@ def test_an_auditor_recomputes_distances_and_allowed_speeds(tmp_path):
         distances = set(range(0, len(records), 100))  # (the distances too, at every 100th)
         sampled = set(distances)
         measured = 0
+        rates = set()
         for i, rec, x, v_h in _compressions(records, c):
+            # the braking the monitor took at this sample: the executor's rate, at most the
+            # time scale's own
+            assert 0.0 < rec["braking_rate_per_s"] <= c["scale_rate_per_s"], rec["t"]
+            rates.add(rec["braking_rate_per_s"])
+            c_rec = dict(c, scale_rate_per_s=rec["braking_rate_per_s"])
             for near in rec["nearest"]:
                 assert near["compression_m"] == pytest.approx(x.get(near["part"], 0.0), abs=2e-6), near
                 # (the distances are rounded to 1 um: 1 um / 8 ms = 0.125 mm/s per sample)
@@ -235,7 +241,7 @@ def test_an_auditor_recomputes_distances_and_allowed_speeds(tmp_path):
                     # n recorded to 1 um/s)
                     continue
                 v_clamp = _clamp(limits, near["region"], near["distance"], x.get(near["part"], 0.0),
-                                 near["speed"], near["nominal_speed"], v_h[near["part"]], c)
+                                 near["speed"], near["nominal_speed"], v_h[near["part"]], c_rec)
                 assert near["clamp_speed"] == pytest.approx(v_clamp, rel=1e-3, abs=1e-3), near
                 # the point's approach component within it
                 if near["approach_speed"] > 0.005:
@@ -244,6 +250,7 @@ def test_an_auditor_recomputes_distances_and_allowed_speeds(tmp_path):
                     sampled.add(i)
         assert clamped > 0  # the heater's hands at the fixture can be pinched
         assert measured > 0  # (the parts' approach speeds measured, not only K)
+        assert min(rates) < c["scale_rate_per_s"]  # (the joint limits do slow some stops)
         checked = 0
         for idx in sorted(sampled):
             rec = records[idx]
@@ -256,7 +263,8 @@ def test_an_auditor_recomputes_distances_and_allowed_speeds(tmp_path):
             for near in rec["nearest"]:
                 b = by_part[near["part"]]
                 # the allowed speed from the limits file and the constants alone
-                v_ssm = _speed_ssm(near["distance"], near["nominal_speed"], c)
+                v_ssm = _speed_ssm(near["distance"], near["nominal_speed"],
+                                   dict(c, scale_rate_per_s=rec["braking_rate_per_s"]))
                 v_pfl = _pfl(limits, near["region"], m_r, near["clamped"])
                 assert near["ssm_speed"] == pytest.approx(v_ssm, abs=2e-5)
                 assert near["pfl_speed"] == pytest.approx(v_pfl, abs=2e-5)
