@@ -35,6 +35,16 @@ PARTS_ROW_X0 = 0.25
 PARTS_ROW_STEP = 0.14
 #: Distance of the back's rack from the fixture, on the back's side [m].
 RACK_OFFSET_M = 0.50
+#: The rack: two walls (this thick, long and high [m]) on either side of the part, turned with
+#: it about the vertical, each RACK_CLEARANCE_M from the part's box [m] (a slot 8 mm wider than
+#: the part).  A dynamic part collides by its convex hull, which reaches 1 mm beyond its mesh
+#: (pybullet's collision margin): walls 1 mm from the box, square to the cell's axes, stood into
+#: a back that its plan turned 6 deg about its own axis and pinched it (340 N on each, none on
+#: the table), and the robot could not lift it out.
+RACK_WALL_M = 0.02
+RACK_LENGTH_M = 0.12
+RACK_HEIGHT_M = 0.05
+RACK_CLEARANCE_M = 0.004
 #: A leg is held from above this far below its free end [m] (the palm stays 15 mm above it).
 TOP_GRASP_DEPTH_M = 0.045
 #: The back is held at its side edge, this far from its seat end [m], the TCP this far inside the edge [m].
@@ -111,6 +121,20 @@ def _rot(axis: int, angle: float) -> F64:
     if axis == 1:
         return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]], dtype=float)
     return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]], dtype=float)
+
+
+def _standing(R: F64) -> F64:
+    """``R`` turned the least way that points its y axis straight down: a part standing on the
+    end face its y points to (the back in its rack, upside down), turned about the vertical
+    as ``R`` has it."""
+    a, b = R[:, 1], np.array([0.0, 0.0, -1.0])
+    v = np.cross(a, b)
+    s, c = float(np.linalg.norm(v)), float(a @ b)
+    if s < 1e-12:
+        return R
+    k = v / s
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return (np.eye(3) + s * K + (1.0 - c) * K @ K) @ R
 
 
 def _T(R: F64, p: Any) -> F64:

@@ -28,7 +28,11 @@ from skills.placement.geometry import (
     PARTS_ROW_STEP,
     PARTS_ROW_X0,
     PARTS_ROW_Y,
+    RACK_CLEARANCE_M,
+    RACK_HEIGHT_M,
+    RACK_LENGTH_M,
     RACK_OFFSET_M,
+    RACK_WALL_M,
     ROOT_MIN_HEIGHT_M,
     SCENE_MARGIN_M,
     PlacementError,
@@ -36,6 +40,7 @@ from skills.placement.geometry import (
     _quat_xyzw,
     _R_from_xyzw,
     _rot,
+    _standing,
 )
 from skills.placement.person import AssemblyWorker, PlanPerson, add_person
 from skills.placement.records import ContactMonitor, RunResult
@@ -145,20 +150,16 @@ class Layout:
         unplaced = [q.name for q in self.plan.parts if q.name != root and q.name not in self.plan.steps]
         for step in list(self.plan.steps) + unplaced:
             geo = self._geometry(step)
-            lo, hi = np.array(geo.bbox_min_m), np.array(geo.bbox_max_m)
+            lo = np.array(geo.bbox_min_m)
             noise = self.rng.uniform(-0.005, 0.005, 2)
             cs = by_child.get(step)
             if cs is not None and cs.parent == root and self._hangs(cs):
-                Rg = R @ pose(cs.position_m, cs.quaternion_wxyz)[:3, :3]
+                # standing on its end, turned about the vertical as it will be joined (a tilt would
+                # only rock it onto its end face after the watch has begun)
+                Rg = _standing(R @ pose(cs.position_m, cs.quaternion_wxyz)[:3, :3])
                 z_low = min((Rg @ corner)[2] for corner in _corners(geo))
                 T = _T(Rg, (fx + noise[0], -side * RACK_OFFSET_M + noise[1], 0.002 - z_low))
-                thin = int(np.argmin(hi - lo))
-                n = Rg[:, thin]
-                for s in (-1, 1):
-                    centre = T[:3, 3] + Rg @ ((hi + lo) / 2.0) + s * n * ((hi - lo)[thin] / 2.0 + 0.011)
-                    name = f"rack{len(self.racks)}:{step}"
-                    self.racks[name] = self.cell.add_box(name, (0.12, 0.02, 0.05) if abs(n[1]) > 0.5 else (0.02, 0.12, 0.05),
-                                                         0.0, (centre[0], centre[1], 0.025), (0.3, 0.3, 0.35, 1.0))
+                self._rack(step, T)
             else:
                 # standing on its joined end (its y up)
                 T = _T(_rot(0, math.pi / 2), (x + noise[0], side * PARTS_ROW_Y + noise[1], 0.001 - lo[1]))
@@ -178,6 +179,27 @@ class Layout:
             self.scene.add_box(name, _T(_R_from_xyzw(orn), pos), -half, half, SCENE_MARGIN_M)
         for name in [root] + list(self.plan.steps) + unplaced:
             self._scene_part(name)
+
+    def _rack(self, name: str, T: F64) -> None:
+        """The rack of a part standing at ``T``: two walls across its thinnest axis, turned with it
+        about the vertical, each RACK_CLEARANCE_M from its box where the box meets the table
+        (its four lowest corners), centred on it along the walls."""
+        g = self._geometry(name)
+        lo, hi = np.array(g.bbox_min_m), np.array(g.bbox_max_m)
+        n = T[:3, int(np.argmin(hi - lo))].copy()
+        n[2] = 0.0
+        n /= float(np.linalg.norm(n))
+        t = np.array([-n[1], n[0], 0.0])
+        low = sorted((T[:3, :3] @ corner + T[:3, 3] for corner in _corners(g)), key=lambda p: float(p[2]))[:4]
+        across = [float(n @ p) for p in low]
+        along = float(np.mean([t @ p for p in low]))
+        turn = _quat_xyzw(_rot(2, math.atan2(float(n[1]), float(n[0]))))
+        for face, s in ((min(across), -1.0), (max(across), 1.0)):
+            centre = n * (face + s * (RACK_CLEARANCE_M + RACK_WALL_M / 2.0)) + t * along
+            wall = f"rack{len(self.racks)}:{name}"
+            self.racks[wall] = body = self.cell.add_box(wall, (RACK_WALL_M, RACK_LENGTH_M, RACK_HEIGHT_M), 0.0,
+                                                        (centre[0], centre[1], RACK_HEIGHT_M / 2.0), (0.3, 0.3, 0.35, 1.0))
+            self.p.resetBasePositionAndOrientation(body, [float(centre[0]), float(centre[1]), RACK_HEIGHT_M / 2.0], turn)
 
     def _hangs(self, c: Constraint) -> bool:
         """The child hangs below its parent once the seating is turned upside down (the back)."""
