@@ -66,7 +66,9 @@ transient ``v_approach sqrt(mu k)``, and where the part could be clamped the lar
 the spring compression ``k x``, with
 ``v_approach`` the robot point's speed into the body and ``x`` the compression the robot has
 driven into it since the contact began (``v_approach`` integrated by trapezoids over the
-contact's periods, the whole period in which it began included): the force the robot exerts.
+contact's periods, the whole period in which it began included; signed, so that a point backing
+out of the body releases it, and never below 0; only over the periods in which the part could be
+clamped: a free part is pushed along, not compressed): the force the robot exerts.
 The person is kinematic, so the physics engine does not measure it; a person closing a hand on a standing robot (a handover) is a contact without force.  A contact above the region's limit
 (quasi-static where clamped, transient elsewhere), any contact with a keep-out region, and any
 sample with a speed ratio above 1 (:func:`speed_ratio`), is a violation.
@@ -163,7 +165,7 @@ class WholeBodyMonitor:
         #: Each part's time [s], distance [m] and robot approach speed [m/s] at the last sample,
         #: for its own approach speed.
         self._last: dict[str, tuple[float, float, float]] = {}
-        #: Each part's approach speed [m/s] at the last sample (>= 0), for the compression.
+        #: Each part's approach speed [m/s] at the last sample (signed), for the compression.
         self._approach: dict[str, float] = {}
         self._traj = TrajectorySafety()
         #: For the executor's report: the last whole-body separation [m] and whether a person
@@ -330,17 +332,20 @@ class WholeBodyMonitor:
         verdicts: list[RegionVerdict] = []
         per_part: list[tuple[RegionProximity, float, float, float, float | None, float, float]] = []
         # the compression driven into each part in contact: the approach speed integrated over
-        # the contact's periods (trapezoids), the whole period in which the contact began included
+        # the contact's periods (trapezoids), the whole period in which the contact began included;
+        # signed (a point backing out of the body releases it), never below 0; only while the part
+        # could be clamped (a free part is pushed along, its force the transient one)
         person: dict[str, float] = {}
         for r in prox.regions:
             person[r.part] = self.person_speed(r, prox.time_s)
             self._last[r.part] = (prox.time_s, r.distance, r.approach_speed)
-            v = max(r.approach_speed, 0.0)
+            v = r.approach_speed
             if r.distance > 0.0:
                 self._compression.pop(r.part, None)
-            else:
-                before = self._approach.get(r.part, v)
-                self._compression[r.part] = self._compression.get(r.part, 0.0) + 0.5 * (before + v) * self.control_period
+            elif r.clamped:
+                before = self._approach.get(r.part, max(v, 0.0))
+                driven = self._compression.get(r.part, 0.0) + 0.5 * (before + v) * self.control_period
+                self._compression[r.part] = max(driven, 0.0)
             self._approach[r.part] = v
         for r in sorted(prox.regions, key=lambda r: r.part):
             x = self._compression.get(r.part, 0.0)

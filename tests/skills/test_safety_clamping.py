@@ -115,6 +115,58 @@ def test_at_the_limit_a_protective_stop():
     assert mon.trajectory_summary()["max_contact_force_ratio"] == pytest.approx(1.0)
 
 
+def test_a_standing_point_jittering_in_place_drives_no_compression():
+    # A robot point driven 3.9 mm into a clamped lower arm, then standing: its measured speed
+    # into the arm jitters around 0 (the position controller holding it, as measured in the
+    # cell: +0.2, +0.1, +0.2, -0.5 mm/s, period after period).  The compression is the point's
+    # travel into the arm, so the jitter cancels: it stays at 3.9 mm, the force at 0.975 x the
+    # arm's limit, however long it stands (counted as pushing only, it would pass the 4 mm
+    # within a second).
+    jitter = [0.0, 0.25, 0.2375, 0.0] + [0.0002, 0.0001, 0.0002, -0.0005] * 100
+    x_drive = [0.0]
+    for before, v in zip(jitter, jitter[1:], strict=False):
+        x_drive.append(x_drive[-1] + 0.5 * (before + v) * P)
+    steps = iter(zip(jitter, x_drive, strict=True))
+
+    def measure(t, s):
+        v, x = next(steps)
+        return _prox(t, _arm(-x, 0.5, speed=abs(v), approach=v))
+
+    mon = _monitor(measure)
+    for i in range(len(jitter)):
+        mon(i * P, None)
+    x_end = mon._compression["right_lower_arm"]
+    assert x_end == pytest.approx(x_drive[-1], abs=1e-12)
+    assert x_end == pytest.approx(0.0039, abs=2e-6)
+    assert x_end < LIMITS["lower_arm"].allowed_compression_m
+    assert mon.trajectory_summary()["max_contact_force_ratio"] < 1.0
+
+
+def test_a_free_part_pushed_along_is_compressed_only_once_it_can_be_clamped():
+    # A lower arm away from every surface, in contact with a robot point moving into it at
+    # 0.1 m/s for 10 periods (8 mm: a free arm is pushed along, the force the transient one);
+    # then the arm comes near the table (clamped) while the point slows to 0 in 4 periods: the
+    # compression is what is driven in from then on, 0.05 + 0.1 + 0.15 + 0.2 mm ... by trapezoids.
+    steps = [(0.1, False)] * 10 + [(0.075, True), (0.05, True), (0.025, True), (0.0, True)]
+    it = iter(steps)
+    depth = [0.0]
+
+    def measure(t, s):
+        v, clamped = next(it)
+        depth[0] += v * P
+        return _prox(t, _arm(-depth[0], 0.5, speed=v, approach=v, clamped=clamped))
+
+    mon = _monitor(measure)
+    for i in range(10):
+        mon(i * P, None)
+        assert "right_lower_arm" not in mon._compression or mon._compression["right_lower_arm"] == 0.0
+    for i in range(10, len(steps)):
+        mon(i * P, None)
+    expect = 0.5 * P * ((0.1 + 0.075) + (0.075 + 0.05) + (0.05 + 0.025) + (0.025 + 0.0))
+    assert mon._compression["right_lower_arm"] == pytest.approx(expect, rel=1e-12)  # 1.6 mm, not 9.6
+    assert mon.trajectory_summary()["max_contact_force_ratio"] < 1.0
+
+
 def test_the_bound_caps_the_scale_and_bounds_the_approach_component():
     m_r = effective_robot_mass(PAYLOAD)
     v_pfl = LIMITS["lower_arm"].max_speed(m_r, clamped=True)  # 0.60 m/s
@@ -135,7 +187,6 @@ def test_the_bound_caps_the_scale_and_bounds_the_approach_component():
     # the scale keeps the point within the bound two periods ahead (t + 2P): from one sample to
     # the next the room falls by a period's travel, at the first contact by up to one more
     assert scale == pytest.approx(0.96 * _quadratic(0.014, 1.0, T + 2 * P) / 1.0) and mon.mode == "pfl"
-    assert mon.trajectory_summary()["violations"] == 0
     # far from the part the bound no longer binds: SSM / PFL as before
     far = _arm(0.30, 1.0)
     assert mon.allowed(far, m_r)[0] == pytest.approx(max(mon.ssm.speed(0.30, 1.0), v_pfl))

@@ -88,9 +88,11 @@ def _k(d: float, c: dict) -> float:
 
 def _compressions(records: list, c: dict):
     """Replays the compression of every body part over the records: 0 out of contact, else the
-    approach speed (>= 0) integrated by trapezoids from the sample before the contact on; and
-    each part's own approach speed: from the sample one period before, the rate at which the
-    distance closes less the robot point's mean approach speed, >= 0 (K without such a sample).
+    approach speed (signed, the sum never below 0) integrated by trapezoids from the sample
+    before the contact on, over the samples in which the part is clamped; and each part's own
+    approach speed: from the sample one period
+    before, the rate at which the distance closes less the robot point's mean approach speed,
+    >= 0 (K without such a sample).
     Yields (index, record, {part: compression}, {part: approach speed of the part})."""
     period = c["control_period_s"]
     x: dict = {}
@@ -108,12 +110,11 @@ def _compressions(records: list, c: dict):
             else:
                 v_h[part] = max(0.0, -(d - prev[1]) / period - (u + prev[2]) / 2)
             before[part] = (rec["t"], d, u)
-            v = max(u, 0.0)
             if d > 0:
                 x.pop(part, None)
-            else:
-                x[part] = x.get(part, 0.0) + 0.5 * (last.get(part, v) + v) * period
-            last[part] = v
+            elif near["clamped"]:
+                x[part] = max(0.0, x.get(part, 0.0) + 0.5 * (last.get(part, max(u, 0.0)) + u) * period)
+            last[part] = u
         yield i, rec, dict(x), v_h
 
 
