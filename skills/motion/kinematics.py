@@ -149,6 +149,8 @@ class Kinematics:
             raise ValueError("the TCP must hang on the last joint of a serial chain")
         self._M_last_tcp = placement.homogeneous
         self._levers: NDArray[np.float64] | None = None
+        self._reaches: NDArray[np.float64] | None = None
+        self._unit_axes = all(abs(float(np.linalg.norm(k)) - 1.0) <= 1e-12 for k in self._axes)
         self.q_min = np.array(self.model.lowerPositionLimit, dtype=float)
         self.q_max = np.array(self.model.upperPositionLimit, dtype=float)
         self.urdf_velocity = np.array(self.model.velocityLimit, dtype=float)
@@ -293,6 +295,27 @@ class Kinematics:
             levers.setflags(write=False)
             self._levers = levers
         return self._levers
+
+    def tool_reaches(self) -> NDArray[np.float64]:
+        """Per joint i, a bound over all configurations of |p_tcp - o_i| [m] (o_i the joint's
+        origin): the sum of the lengths of the placements after it (triangle inequality).
+
+        Every partial derivative of the TCP position of order m >= 1 is a nested cross product
+        a_i1 x (a_i2 x ... (a_im x (p_tcp - o_im))) (unit axes, i1 <= ... <= im), so its norm is
+        at most ``tool_reaches()[im]``: the bound the verifier's straight-line check rests on
+        (:mod:`skills.motion.line_speed`).
+        """
+        if self._reaches is None:
+            nexts = [self._M_parent_joint[i][:3, 3] for i in range(1, self.dof)] + [self._M_last_tcp[:3, 3]]
+            lengths = [float(np.linalg.norm(t)) for t in nexts]
+            reaches = np.array([sum(lengths[i:]) for i in range(self.dof)])
+            reaches.setflags(write=False)
+            self._reaches = reaches
+        return self._reaches
+
+    def unit_axes(self) -> bool:
+        """Whether every joint axis is a unit vector (to 1e-12)."""
+        return self._unit_axes
 
     # ------------------------------------------------------------------ IK
     def residual(self, q: NDArray[np.float64], T_base_target: NDArray[np.float64]) -> tuple[float, float]:

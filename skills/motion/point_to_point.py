@@ -5,7 +5,9 @@ TCP speed exceeds 0.99 of the tool limit, each joint's speed limit is lowered by
 scale until it passes (:func:`_stretch`). A rest-to-rest move stays on the straight joint line,
 so its TCP speed per unit of path rate is a property of the path, computed once per plan
 (:class:`_ToolSpeedProbe`), and each candidate's peak is probed on the verifier's 2 ms grid
-for the cost of evaluating one joint. Every result passes :func:`skills.motion.verify.verify`.
+for the cost of evaluating one joint. Every result passes :func:`skills.motion.verify.verify`,
+which bounds the samples' TCP speed with the same path velocities (the trajectory's
+``tool_line``) before it evaluates them.
 
 One speed cap for the whole move is set by the path's worst point, where toppra's optimum slows
 only there (docs/performance.md). Moves in several ruckig pieces meeting in motion were tried:
@@ -26,6 +28,7 @@ from numpy.typing import NDArray
 
 from skills.motion.errors import InvalidInputError, PlanningError
 from skills.motion.kinematics import Kinematics
+from skills.motion.line_speed import ToolLine
 from skills.motion.profile import JerkProfile
 from skills.motion.robot import PLAN_LIMIT_FRACTION, Limits
 from skills.motion.trajectory import Trajectory, sample_times
@@ -126,7 +129,8 @@ def plan_point_to_point(
         candidate = _stretch(make, candidate, target)
     planning = time.perf_counter() - t_wall
     traj = Trajectory.from_evaluator(
-        "ruckig", candidate.duration, candidate.profile, planning, candidate.extrema, candidate.profile
+        "ruckig", candidate.duration, candidate.profile, planning, candidate.extrema, candidate.profile,
+        probe.line,
     )
     verify(traj, limits, kin)
     return traj
@@ -163,11 +167,15 @@ class _ToolSpeedProbe:
         self.delta = q1 - q0
         self.norm2 = float(self.delta @ self.delta)
         self.gain: NDArray[np.float64] | None = None
+        #: the line and its velocities, for the verifier's bounds (None off a straight move)
+        self.line: ToolLine | None = None
         if self.norm2 > 0.0 and not v0.any() and not a0.any():
             self.sigma = np.linspace(0.0, 1.0, TOOL_SPEED_PATH_POINTS)
             qs = q0 + self.sigma[:, None] * self.delta
             dqs = np.broadcast_to(self.delta, qs.shape)
-            self.gain = np.linalg.norm(kin.tcp_velocities(qs, dqs), axis=1)
+            velocity = kin.tcp_velocities(qs, dqs)
+            self.gain = np.linalg.norm(velocity, axis=1)
+            self.line = ToolLine(q0, self.delta, self.sigma, velocity)
             self.lead = int(np.argmax(np.abs(self.delta)))
 
     def peak(self, profile: JerkProfile, duration: float) -> tuple[float, NDArray[np.float64]]:

@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
+    from skills.motion.line_speed import ToolLine
     from skills.motion.profile import JerkProfile
 
 #: Sampling period of the verifier and of the simulation step [s] (500 Hz).
@@ -71,6 +72,9 @@ class Trajectory:
         position_extrema: exact per-joint (min, max) [rad] when the planner reports them.
         profile: the constant-jerk pieces (:class:`skills.motion.profile.JerkProfile`) when the
             planner is ruckig: the verifier then checks exact extrema instead of samples.
+        tool_line: the straight joint line of a move from rest with its TCP velocity per unit
+            path rate (:class:`skills.motion.line_speed.ToolLine`), from the planner: the
+            verifier bounds the samples' TCP speed with it before evaluating them.
 
     The verification samples (``times``, ``q``, ``dq``, ``ddq``: every ``SAMPLE_PERIOD_S`` plus
     the end, read-only) are evaluated on first use.
@@ -82,6 +86,7 @@ class Trajectory:
     planning_time_s: float = 0.0
     position_extrema: tuple[tuple[float, float], ...] | None = None
     profile: JerkProfile | None = field(default=None, repr=False, compare=False)
+    tool_line: ToolLine | None = field(default=None, repr=False, compare=False)
 
     @functools.cached_property
     def times(self) -> NDArray[np.float64]:
@@ -128,6 +133,7 @@ class Trajectory:
         planning_time_s: float,
         position_extrema: tuple[tuple[float, float], ...] | None = None,
         profile: JerkProfile | None = None,
+        tool_line: ToolLine | None = None,
     ) -> Trajectory:
         return Trajectory(planner, float(duration_s), _RecentSamples(evaluate), planning_time_s,
-                          position_extrema, profile)
+                          position_extrema, profile, tool_line)

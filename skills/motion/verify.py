@@ -4,7 +4,8 @@ The planners aim at ``PLAN_LIMIT_FRACTION`` (0.99) of the limits; their outputs 
 (toppra's spline parametrisation overshoots accelerations, ruckig's free version ignores the
 position limits). A trajectory that fails here raises :class:`LimitViolationError`.
 
-:func:`check` measures a trajectory on its samples (every 2 ms); :func:`verify` uses it.
+:func:`check` measures a trajectory on its samples (every 2 ms); :func:`verify` uses it, with
+the TCP speed of a straight move from rest bounded first (:mod:`skills.motion.line_speed`).
 :func:`check_profile` checks a ruckig trajectory that carries its constant-jerk pieces exactly
 instead: its position extrema (ruckig's own), the exact peak joint speed and acceleration of
 every interval between piece changes, and the TCP speed by the bound sum_i lever_i max |dq_i|
@@ -26,6 +27,7 @@ from numpy.typing import NDArray
 
 from skills.motion.errors import LimitViolationError, Violation
 from skills.motion.kinematics import Kinematics
+from skills.motion.line_speed import ToolLine, line_speed_bounds
 from skills.motion.profile import JerkProfile
 from skills.motion.robot import Limits
 from skills.motion.trajectory import Trajectory
@@ -71,6 +73,13 @@ class VerificationReport:
 
 def check(traj: Trajectory, limits: Limits, kin: Kinematics) -> VerificationReport:
     """Measure ``traj`` against ``limits`` (at ``VERIFY_LIMIT_FRACTION``) without raising."""
+    return _measure(traj, limits, kin, None)
+
+
+def _measure(traj: Trajectory, limits: Limits, kin: Kinematics, line: ToolLine | None) -> VerificationReport:
+    """:func:`check`; with a ``line``, the samples' TCP speed is not evaluated when its bounds
+    (:func:`skills.motion.line_speed.line_speed_bounds`) are all within the limit (the report's
+    peak TCP speed is then the largest bound)."""
     lim = limits.arrays()
     f = VERIFY_LIMIT_FRACTION * (1.0 + VERIFY_RELATIVE_TOLERANCE)
     ts, q, dq, ddq = traj.times, traj.q, traj.dq, traj.ddq
@@ -101,16 +110,21 @@ def check(traj: Trajectory, limits: Limits, kin: Kinematics) -> VerificationRepo
         for j in np.flatnonzero(peak > f):
             k = int(np.argmax(ratio[:, j]))
             violations.append(Violation(name, int(j), float(ts[k]), float(abs(arr[k, j])), float(lim[key][j])))
-    speed = np.linalg.norm(kin.tcp_velocities(q, dq), axis=1)
-    k = int(np.argmax(speed))
-    if speed[k] > limits.tool_speed * f:
-        violations.append(Violation("tool_speed", None, float(ts[k]), float(speed[k]), limits.tool_speed))
+    bounds = None if line is None else line_speed_bounds(line, q, dq, kin)
+    if bounds is not None and float(bounds.max()) <= limits.tool_speed * f:
+        peak_tool = float(bounds.max())
+    else:
+        speed = np.linalg.norm(kin.tcp_velocities(q, dq), axis=1)
+        k = int(np.argmax(speed))
+        peak_tool = float(speed[k])
+        if speed[k] > limits.tool_speed * f:
+            violations.append(Violation("tool_speed", None, float(ts[k]), float(speed[k]), limits.tool_speed))
     return VerificationReport(
         duration_s=traj.duration_s,
         samples=int(ts.shape[0]),
         peak_velocity_ratio=peaks["velocity"],
         peak_acceleration_ratio=peaks["acceleration"],
-        peak_tool_speed_mps=float(speed[k]),
+        peak_tool_speed_mps=peak_tool,
         min_position_margin_rad=float(margin.min()),
         violations=tuple(violations),
     )
@@ -188,8 +202,16 @@ def check_profile(traj: Trajectory, limits: Limits, kin: Kinematics) -> Verifica
 
 def verify(traj: Trajectory, limits: Limits, kin: Kinematics) -> VerificationReport:
     """Check ``traj`` on its samples (:func:`check`) and raise :class:`LimitViolationError` if
-    any sample exceeds a limit."""
-    report = check(traj, limits, kin)
+    any sample exceeds a limit.
+
+    A trajectory that carries its straight joint line (``traj.tool_line``, a ruckig move from
+    rest) has its samples' TCP speed bounded first: when every bound is within the limit the
+    chain is not evaluated on them (they are then provably within it), otherwise every sample
+    is evaluated as :func:`check` does, so the same trajectories pass and fail. The report's
+    peak TCP speed is then the largest bound (at most 0.1 % above the sampled peak on the
+    planner's moves, docs/performance.md).
+    """
+    report = _measure(traj, limits, kin, traj.tool_line)
     if not report.ok:
         raise LimitViolationError(traj.planner, report.violations)
     return report
