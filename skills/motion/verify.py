@@ -51,9 +51,10 @@ class VerificationReport:
         samples: number of samples checked.
         peak_velocity_ratio: max over samples and joints of |dq| / v_max.
         peak_acceleration_ratio: max of |ddq| / a_max.
-        peak_tool_speed_mps: max TCP speed over the samples [m/s] (from :func:`verify` on a
-            ruckig profile: over the samples it evaluated, or the largest bound when the bounds
-            decided everywhere; see module).
+        peak_tool_speed_mps: max TCP speed over the samples [m/s] (from :func:`check_profile`:
+            over the samples it evaluated, or the largest bound when the bounds decided
+            everywhere; from :func:`verify` on a move with its straight line: the largest
+            line bound when those decided every sample; see module).
         min_position_margin_rad: smallest distance of a sample to a position limit [rad].
         violations: the worst violation per quantity and joint (empty when accepted).
     """
