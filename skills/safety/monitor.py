@@ -52,7 +52,11 @@ executor a speed scale in [0, 1].  For every body part ``i`` at distance ``d_i``
 - **quasi-static speed ahead**: a part that is not clamped only because it is beyond the
   clamping check range (``clampable``: by the table or a fixed part) gets the quasi-static PFL
   speed at once when it comes within it; the scale slows its robot point to that speed before
-  the part and the point can have closed the gap to the range (:meth:`Ssm.slowing_speed`).
+  the part and the point can have closed the gap to the range (:meth:`Ssm.slowing_speed`);
+  a part within the range that could come within the clamping gap of a fixed surface or part
+  by its own motion before the robot stops (its ``clamp_margin`` closing at the measured rate,
+  :func:`skills.safety.anticipation.clamp_ahead`) gets the clamping bound and the quasi-static
+  speed for the scale, as if it were clamped (not for the verdict).
 
 Mode of a sample: ``stopped`` (scale 0), ``pfl`` (some part is nearer than SSM allows for the
 speed its nearest robot point is given: contact is possible and PFL bounds it),
@@ -81,6 +85,13 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import replace
 from typing import Any
 
+from skills.safety.anticipation import (
+    CLAMP_ANTICIPATION_M,
+    CLAMP_ANTICIPATION_SPEED,
+    CLAMP_SCALE_AHEAD_PERIODS,
+    clamp_ahead,
+    surface_speed,
+)
 from skills.safety.pfl import BodyRegionLimit, effective_robot_mass
 from skills.safety.proximity import CLAMP_CHECK_RANGE_M, Proximity, RegionProximity
 from skills.safety.separation import (
@@ -103,21 +114,6 @@ from skills.safety.verdicts import (
 #: SSM allows any speed again (beyond S_p at rest): a robot that stopped just inside S_p with the
 #: person still would otherwise never move again (it cannot move away while stopped).
 RESUME_HOLD_S = 0.5
-#: The scale keeps a robot point within the clamping bound this many control periods ahead:
-#: from one sample to the next the bound's room falls by the period's travel, and at the first
-#: contact by up to one period's more (the whole period counts as compression).  With the
-#: bound of the sample itself the point ran up to 10 % above it while it tightened (by up to
-#: P / t = 11 % a period near a clamped part, more than the 4 % of the planning fraction).
-CLAMP_SCALE_AHEAD_PERIODS = 2
-#: The scale also keeps a robot point within the clamping bound of a body part that is not
-#: clamped now but within this distance [m] of it and approaching it at
-#: :data:`CLAMP_ANTICIPATION_SPEED` or faster: such a part may come within the clamping gap
-#: while the robot stops (a hand reaching at 1.6 m/s covers 0.18 m in the 0.11 s of a stop
-#: from 0.2 m/s), and the bound then applies at once.
-CLAMP_ANTICIPATION_M = 0.5
-#: [m/s]: a part this fast covers the cell's 3 cm clamping gap within the longest stop
-#: (``T_r + L + P + 1 / rate`` = 0.32 s); a slower one that is not clamped stays so meanwhile.
-CLAMP_ANTICIPATION_SPEED = 0.1
 
 
 Measure = Callable[[float, Any], Proximity]
@@ -167,6 +163,9 @@ class WholeBodyMonitor:
         self._last: dict[str, tuple[float, float, float]] = {}
         #: Each part's approach speed [m/s] at the last sample (signed), for the compression.
         self._approach: dict[str, float] = {}
+        #: Each part's time [s] and ``clamp_margin`` [m] at the last sample, for its own approach
+        #: speed to the nearest fixed surface (:func:`surface_speed`).
+        self._last_margin: dict[str, tuple[float, float]] = {}
         self._traj = TrajectorySafety()
         #: For the executor's report: the last whole-body separation [m] and whether a person
         #: was near enough to slow the robot.
@@ -224,6 +223,8 @@ class WholeBodyMonitor:
                 return f"{r.part}: region {r.region!r} not in the limits file"
             numbers += [r.distance, r.nominal_speed, r.scaling_speed, r.speed, r.approach_speed,
                         *r.robot_point, *r.human_point]
+            if math.isnan(r.clamp_margin) or r.clamp_margin < 0.0:
+                return f"{r.part}: clamping margin {r.clamp_margin!r} m is not a distance >= 0"
         if not all(math.isfinite(float(x)) for x in numbers):
             return "a measurement is not finite (NaN or inf)"
         if prox.payload_kg < 0 or prox.tool_nominal_speed < 0 or any(
@@ -245,22 +246,29 @@ class WholeBodyMonitor:
         return max(v_ssm, v_pfl), v_ssm, v_pfl
 
     def scale_speed(self, r: RegionProximity, robot_mass: float, compression_m: float = 0.0,
-                    person_speed: float = 0.0) -> float:
+                    person_speed: float = 0.0, surface_speed: float = 0.0) -> float:
         """The speed [m/s] the scale is computed from for one body part (``f`` x it over the
         planned speed ``n``; before a keep-out part's hold): the allowed speed, where the part
-        could be clamped at most the clamping bound two periods ahead (module doc)."""
-        return self._steer(r, compression_m, person_speed, robot_mass, *self.allowed(r, robot_mass))
+        could be clamped at most the clamping bound two periods ahead (module doc);
+        ``surface_speed``: the part's own approach speed to its nearest fixed surface
+        (:func:`skills.safety.anticipation.surface_speed`)."""
+        return self._steer(r, compression_m, person_speed, robot_mass, *self.allowed(r, robot_mass),
+                           surface_speed=surface_speed)
 
     def _steer(self, r: RegionProximity, compression_m: float, person_speed: float, robot_mass: float,
-               allowed: float, v_ssm: float, v_pfl: float) -> float:
+               allowed: float, v_ssm: float, v_pfl: float, surface_speed: float = 0.0) -> float:
         ahead_s = CLAMP_SCALE_AHEAD_PERIODS * self.control_period
         # (a part this fast covers the clamping gap within the longest stop at this braking)
         t = self.ssm.params.reaction_time + self.ssm.latency + self.control_period
         fast = CLAMP_ANTICIPATION_SPEED * (t + 1.0 / self.ssm.scale_rate) / (t + 1.0 / self.steering.scale_rate)
-        ahead = self.clamp_speed(r, compression_m, ahead_s, commanded=True, person_speed=person_speed,
-                                 anticipate=person_speed >= fast, braking=self.steering)
-        steer = allowed if ahead is None else min(allowed, ahead)
         lim = self.limits[r.region]
+        by_surface = clamp_ahead(r, surface_speed, self.steering, lim.keep_out)
+        ahead = self.clamp_speed(r, compression_m, ahead_s, commanded=True, person_speed=person_speed,
+                                 anticipate=by_surface or person_speed >= fast, braking=self.steering)
+        steer = allowed if ahead is None else min(allowed, ahead)
+        if by_surface:
+            # it may be clamped before the robot stops: its quasi-static speed then applies at once
+            steer = min(steer, max(self.steering.speed(r.distance, r.scaling_speed), lim.max_speed(robot_mass, True)))
         if r.clampable and not r.clamped and not lim.keep_out:
             # beyond the clamping check range by a fixed surface or part: once in range the
             # quasi-static speed applies at once, so the scale slows to it before the part can
@@ -336,8 +344,11 @@ class WholeBodyMonitor:
         # signed (a point backing out of the body releases it), never below 0; only while the part
         # could be clamped (a free part is pushed along, its force the transient one)
         person: dict[str, float] = {}
+        surface: dict[str, float] = {}
         for r in prox.regions:
             person[r.part] = self.person_speed(r, prox.time_s)
+            surface[r.part] = surface_speed(r, prox.time_s, self._last_margin.get(r.part), self.ssm)
+            self._last_margin[r.part] = (prox.time_s, r.clamp_margin)
             self._last[r.part] = (prox.time_s, r.distance, r.approach_speed)
             v = r.approach_speed
             if r.distance > 0.0:
@@ -370,7 +381,7 @@ class WholeBodyMonitor:
             if self.steering is not self.braking and allowed > 0.0:
                 steer = max(self.steering.speed(r.distance, r.scaling_speed), v_pfl)
             if not lim.keep_out:
-                steer = self._steer(r, x, person[r.part], m_r, steer, v_ssm, v_pfl)
+                steer = self._steer(r, x, person[r.part], m_r, steer, v_ssm, v_pfl, surface[r.part])
             s = 1.0 if r.scaling_speed <= 0 else f * steer / r.scaling_speed
             if s < scale:
                 scale = s

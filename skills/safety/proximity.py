@@ -7,6 +7,7 @@ pybullet world; a test or another simulator may fill them in any other way.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,7 +35,10 @@ class RegionProximity:
     robot point's speed into the body along the contact normal (> 0: closing); ``clamped``: the
     part is near a fixed surface or part, where it could be pinched (quasi-static limits);
     ``clampable``: it is near one, whatever its distance to the robot (it would be ``clamped``
-    once the robot came within the clamping check range: what the monitor anticipates).
+    once the robot came within the clamping check range: what the monitor anticipates);
+    ``clamp_margin`` [m]: how far the part is beyond the clamping gap of the nearest fixed
+    surface or part (0 where ``clampable``; inf where none is measured): the monitor anticipates
+    the part's own motion closing it.
     """
 
     part: str
@@ -49,6 +53,7 @@ class RegionProximity:
     approach_speed: float
     clamped: bool
     clampable: bool = False
+    clamp_margin: float = math.inf
 
 
 @dataclass(frozen=True)

@@ -9,6 +9,7 @@ the records alone.  Then one record per control period of robot motion (see ``do
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -111,6 +112,7 @@ class AuditRecorder:
                 "robot_point": _v(r.robot_point), "human_point": _v(r.human_point),
                 "nominal_speed": _r(r.scaling_speed), "speed": _r(r.speed), "clamped": r.clamped,
                 "clampable": r.clampable,
+                "clamp_margin_m": _r(r.clamp_margin) if math.isfinite(r.clamp_margin) else None,
                 "allowed_speed": _r(by_part[r.part].allowed_speed),
                 "ssm_speed": _r(by_part[r.part].ssm_speed), "pfl_speed": _r(by_part[r.part].pfl_speed),
                 "approach_speed": _r(r.approach_speed), "compression_m": _r(by_part[r.part].compression_m),

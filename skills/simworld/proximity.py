@@ -209,6 +209,9 @@ class CellProximity:
             fa, fb, fr = self._world_capsules(fixed)
             clamp_gap[check] = capsule_distances(fa, fb, fr, ha[check], hb[check], hr[check])[0].min(axis=0)
         clampable = by_table | (clamp_gap <= CLAMP_GAP_M)
+        # how far each part is beyond the clamping gap of the table (over it) or a fixed part
+        table_gap = np.where(on_table, low[:, 2] - hr - _TABLE_TOP, np.inf)
+        margin = np.where(clampable, 0.0, np.maximum(np.minimum(table_gap, clamp_gap) - CLAMP_GAP_M, 0.0))
         clamped = in_range & clampable
         regions = []
         for i in sorted(range(n_h), key=lambda j: parts[j].name):
@@ -221,7 +224,7 @@ class CellProximity:
             regions.append(RegionProximity(part.name, part.region, dist, labels[best], pr[best, i], ph[best, i],
                                            float(bounds[best, i]), float(scaling[i]),
                                            float(speed[i]), float(approach[i]), bool(clamped[i]),
-                                           bool(clampable[i])))
+                                           bool(clampable[i]), float(margin[i])))
         rate = getattr(state, "braking_rate", None)
         ahead = getattr(state, "braking_rate_ahead", None)
         return Proximity(float(t), tuple(regions), payload, tool_nom, float(state.tool_speed),
