@@ -74,9 +74,9 @@ def _drift_into_clamp(n: float, margin0: float, drift: float, periods: int = 150
 
 @pytest.mark.parametrize(("n", "margin0", "drift"), [(0.3, 0.01, 0.03), (0.3, 0.003, 0.02), (0.6, 0.05, 0.2)])
 def test_a_hand_drifting_into_the_clamping_gap_is_anticipated(n, margin0, drift):
-    # (heater benchmark, seed 71: a reaching hand 7 to 9 cm inside the wrist, 3.4 mm beyond the
+    # (heater benchmark, seed 71: a reaching hand 7 to 9 cm inside the wrist, 3.7 mm beyond the
     # clamping gap of the base on the fixture, closing it at 0.01 to 0.04 m/s; when it was
-    # clamped the bound fell to 0.014 m/s with the wrist at 0.09 m/s: 11 samples above it)
+    # clamped the bound fell to 0.014 m/s with the wrist at 0.09 m/s: 9 samples above it)
     summary, (speed, bound) = _drift_into_clamp(n, margin0, drift)
     assert bound is not None and speed <= bound
     assert summary["violations"] == 0 and summary["max_speed_ratio"] <= 1.0 and summary["faults"] == 0
