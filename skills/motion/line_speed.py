@@ -24,6 +24,7 @@ accepts and rejects exactly the trajectories it did.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -68,19 +69,19 @@ def _grid_is_the_kinematics(line: ToolLine, kin: Kinematics) -> bool:
 
 def _reach_tables(kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """reach_max(i, j) (dof, dof) and reach_max(i, j, k) (dof, dof, dof), once per model."""
-    key = id(kin)
-    cached = _REACH_TABLES.get(key)
-    if cached is None or cached[0] is not kin:
+    cached = _REACH_TABLES.get(kin)
+    if cached is None:
         reach = kin.tool_reaches()
         idx = np.arange(reach.shape[0])
         two = reach[np.maximum(idx[:, None], idx[None, :])]
         three = reach[np.maximum(np.maximum(idx[:, None, None], idx[None, :, None]), idx[None, None, :])]
-        cached = (kin, two, three)
-        _REACH_TABLES[key] = cached
-    return cached[1], cached[2]
+        cached = _REACH_TABLES[kin] = (two, three)
+    return cached
 
 
-_REACH_TABLES: dict[int, tuple[Kinematics, NDArray[np.float64], NDArray[np.float64]]] = {}
+#: Per model, while it lives (a model that is dropped takes its tables with it).
+_REACH_TABLES: weakref.WeakKeyDictionary[Kinematics, tuple[NDArray[np.float64], NDArray[np.float64]]] = (
+    weakref.WeakKeyDictionary())
 
 
 def line_speed_bounds(line: ToolLine, q: NDArray[np.float64], dq: NDArray[np.float64],
