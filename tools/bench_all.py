@@ -52,6 +52,7 @@ from skills.motion import (  # noqa: E402
     plan_point_to_point,
     time_optimal_duration,
 )
+from skills.motion.point_to_point import ruckig_input  # noqa: E402
 from skills.world import SymbolicWorld  # noqa: E402
 from trees.compiler import compile_policy  # noqa: E402
 
@@ -206,13 +207,7 @@ def ruckig_costs(cell: Cell, moves: list[tuple[np.ndarray, np.ndarray]]) -> tupl
     for qa, qb in moves:
         ours.append(cpu_median(lambda qa=qa, qb=qb: plan_point_to_point(qa, qb, cell.limits, cell.kin), 3))
         otg = ruckig.Ruckig(6)
-        inp = ruckig.InputParameter(6)
-        inp.current_position = qa.tolist()
-        inp.target_position = qb.tolist()
-        inp.max_velocity = list(plan.velocity)
-        inp.max_acceleration = list(plan.acceleration)
-        inp.max_jerk = list(plan.jerk)
-        inp.synchronization = ruckig.Synchronization.Phase
+        inp = ruckig_input(qa, qb, plan)
         out = ruckig.Trajectory(6)
         raw.append(cpu_median(lambda otg=otg, inp=inp, out=out: otg.calculate(inp, out), 3, 200))
     return float(np.median(ours)), float(np.median(raw))

@@ -24,6 +24,7 @@ from skills.motion.point_to_point import (  # noqa: F401 - the ruckig planner's 
     TOOL_SPEED_PROBE_MARGIN,
     _check_in_limits,
     plan_point_to_point,
+    ruckig_input,
 )
 from skills.motion.ppoly import PointPolynomial
 from skills.motion.robot import PLAN_LIMIT_FRACTION, Limits
@@ -51,12 +52,7 @@ def time_optimal_duration(
     ignoring the tool speed: the lower bound for benchmarks."""
     n = limits.dof
     otg = ruckig.Ruckig(n)
-    inp = ruckig.InputParameter(n)
-    inp.current_position = as_vector("q_start", q_start, n).tolist()
-    inp.target_position = as_vector("q_goal", q_goal, n).tolist()
-    inp.max_velocity = list(limits.velocity)
-    inp.max_acceleration = list(limits.acceleration)
-    inp.max_jerk = list(limits.jerk)
+    inp = ruckig_input(as_vector("q_start", q_start, n), as_vector("q_goal", q_goal, n), limits, phase=False)
     rtraj = ruckig.Trajectory(n)
     if otg.calculate(inp, rtraj) not in _OK:
         raise PlanningError("ruckig", "no time-optimal trajectory")

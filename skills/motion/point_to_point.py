@@ -68,6 +68,27 @@ def _check_in_limits(field: str, q: NDArray[np.float64], limits: Limits) -> None
         raise InvalidInputError(f"{field}[{j}]", f"{q[j]:.6g} rad", f"within [{lo[j]:.6g}, {hi[j]:.6g}] rad")
 
 
+def ruckig_input(q0: NDArray[np.float64], q1: NDArray[np.float64], limits: Limits,
+                 v0: NDArray[np.float64] | None = None, a0: NDArray[np.float64] | None = None,
+                 phase: bool = True) -> Any:  # noqa: ANN401 - ruckig's InputParameter
+    """ruckig's input for a move from ``q0`` (at rest, or at ``v0`` / ``a0``) to rest at ``q1``
+    within ``limits``' velocities, accelerations and jerks; phase-synchronised (every joint on
+    the straight joint-space line from a rest start) unless ``phase`` is false."""
+    inp = ruckig.InputParameter(limits.dof)
+    inp.current_position = q0.tolist()
+    if v0 is not None:
+        inp.current_velocity = v0.tolist()
+    if a0 is not None:
+        inp.current_acceleration = a0.tolist()
+    inp.target_position = q1.tolist()
+    inp.max_velocity = list(limits.velocity)
+    inp.max_acceleration = list(limits.acceleration)
+    inp.max_jerk = list(limits.jerk)
+    if phase:
+        inp.synchronization = ruckig.Synchronization.Phase
+    return inp
+
+
 def plan_point_to_point(
     q_start: NDArray[np.float64] | tuple[float, ...],
     q_goal: NDArray[np.float64] | tuple[float, ...],
@@ -104,15 +125,7 @@ def plan_point_to_point(
     plan = limits.scaled(PLAN_LIMIT_FRACTION)
     t_wall = time.perf_counter()
     otg = ruckig.Ruckig(n)
-    inp = ruckig.InputParameter(n)
-    inp.current_position = q0.tolist()
-    inp.current_velocity = v0.tolist()
-    inp.current_acceleration = a0.tolist()
-    inp.target_position = q1.tolist()
-    inp.max_velocity = list(plan.velocity)
-    inp.max_acceleration = list(plan.acceleration)
-    inp.max_jerk = list(plan.jerk)
-    inp.synchronization = ruckig.Synchronization.Phase
+    inp = ruckig_input(q0, q1, plan, v0, a0)
     probe = _ToolSpeedProbe(kin, q0, q1, v0, a0)
     target = plan.tool_speed * TOOL_SPEED_PROBE_MARGIN
     candidate = _candidate(otg, inp, n, probe)

@@ -35,11 +35,7 @@ def test_path_lever_probe_matches_the_chain(kin: Kinematics, limits: Limits) -> 
     q0, q1 = np.array(Q_A), np.array(Q_B)
     probe = p2p._ToolSpeedProbe(kin, q0, q1, np.zeros(6), np.zeros(6))
     plan = limits.scaled(PLAN_LIMIT_FRACTION)
-    inp = ruckig.InputParameter(6)
-    inp.current_position, inp.target_position = q0.tolist(), q1.tolist()
-    inp.max_velocity, inp.max_acceleration, inp.max_jerk = list(plan.velocity), list(plan.acceleration), list(plan.jerk)
-    inp.synchronization = ruckig.Synchronization.Phase
-    cand = p2p._candidate(ruckig.Ruckig(6), inp, 6, probe)
+    cand = p2p._candidate(ruckig.Ruckig(6), p2p.ruckig_input(q0, q1, plan), 6, probe)
     ts = np.arange(0.0, cand.duration, 0.002)
     q, dq, _ = cand.profile(ts)
     chain = float(np.linalg.norm(kin.tcp_velocities(q, dq), axis=1).max())
