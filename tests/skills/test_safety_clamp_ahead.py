@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from straight_moves import straight
 
 from skills.motion.online import BRAKING_ACCELERATION_FACTOR, BRAKING_SCALE_JERK_LIMIT, TimeScaler
 from skills.motion.robot import Limits
-from skills.motion.trajectory import Trajectory
 from skills.safety.monitor import WholeBodyMonitor
 from skills.safety.pfl import load_limits
 from skills.safety.proximity import Proximity, RegionProximity
@@ -18,19 +18,6 @@ from skills.safety.separation import SsmParameters
 
 LIMITS = load_limits()
 P = 0.008
-
-
-def _straight(n: float, length: float, accel: float = 4.0) -> Trajectory:
-    t_a = n / accel
-
-    def evaluate(ts):
-        ts = np.asarray(ts, dtype=float)
-        ramp = ts < t_a
-        s = np.where(ramp, 0.5 * accel * ts**2, 0.5 * accel * t_a**2 + n * (ts - t_a))
-        v = np.where(ramp, accel * ts, n)
-        return s[:, None], v[:, None], np.where(ramp, accel, 0.0)[:, None]
-
-    return Trajectory.from_evaluator("ruckig", t_a + (length - 0.5 * accel * t_a**2) / n, evaluate, 0.0)
 
 
 def _drift_into_clamp(n: float, margin0: float, drift: float, periods: int = 150):
@@ -57,7 +44,7 @@ def _drift_into_clamp(n: float, margin0: float, drift: float, periods: int = 150
     mon = WholeBodyMonitor(measure, ("head", "right_hand"), LIMITS, params=SsmParameters(reaction_time=0.016),
                            on_sample=on_sample)
     limits = Limits((-10.0,), (10.0,), (10.0,), (1000.0,), (1e5,), 1.0)
-    scaler = TimeScaler(_straight(n, 2.0), limits, P, initial_scale=0.0,
+    scaler = TimeScaler(straight(n, 2.0), limits, P, initial_scale=0.0,
                         scale_jerk=BRAKING_SCALE_JERK_LIMIT, braking_acceleration=BRAKING_ACCELERATION_FACTOR)
     mon(-P, None)  # (a sample before: the hand's own motion is measured from the first on)
     state["m"] -= drift * P

@@ -13,10 +13,10 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from straight_moves import straight
 
 from skills.motion.online import BRAKING_ACCELERATION_FACTOR, BRAKING_SCALE_JERK_LIMIT, TimeScaler
 from skills.motion.robot import Limits
-from skills.motion.trajectory import Trajectory
 from skills.safety.monitor import WholeBodyMonitor
 from skills.safety.pfl import effective_robot_mass, load_limits
 from skills.safety.proximity import CLAMP_CHECK_RANGE_M, Proximity, RegionProximity
@@ -195,21 +195,6 @@ def test_the_bound_caps_the_scale_and_bounds_the_approach_component():
         LIMITS["lower_arm"].max_speed(m_r))
 
 
-def _straight(n: float, length: float, accel: float = 4.0) -> Trajectory:
-    """A robot point moving along a line from rest, at ``accel`` [m/s^2] up to ``n`` [m/s],
-    then at ``n``, as a one-joint trajectory [m]: a move of the cell starts at rest."""
-    t_a = n / accel
-
-    def evaluate(ts):
-        ts = np.asarray(ts, dtype=float)
-        ramp = ts < t_a
-        s = np.where(ramp, 0.5 * accel * ts**2, 0.5 * accel * t_a**2 + n * (ts - t_a))
-        v = np.where(ramp, accel * ts, n)
-        return s[:, None], v[:, None], np.where(ramp, accel, 0.0)[:, None]
-
-    return Trajectory.from_evaluator("ruckig", t_a + (length - 0.5 * accel * t_a**2) / n, evaluate, 0.0)
-
-
 def _drive_into_clamped_arm(n: float, gap: float, periods: int = 500):
     """A robot point planned at ``n`` [m/s] towards a clamped lower arm ``gap`` [m] away and
     5 cm into it; the executor's time scaler re-times it to the monitor's scale every period.
@@ -221,7 +206,7 @@ def _drive_into_clamped_arm(n: float, gap: float, periods: int = 500):
 
     mon = _monitor(measure)
     limits = Limits((-10.0,), (10.0,), (10.0,), (1000.0,), (1e5,), 1.0)
-    scaler = TimeScaler(_straight(n, gap + 0.05), limits, P, initial_scale=0.0,
+    scaler = TimeScaler(straight(n, gap + 0.05), limits, P, initial_scale=0.0,
                         scale_jerk=BRAKING_SCALE_JERK_LIMIT)
     # one sample before the move, as at the end of the one before: the arm's own approach
     # speed is measured (0) from the first period of this one on (without it, ISO 13855's K:
@@ -281,7 +266,7 @@ def _approach_clampable_hand(n: float, d0: float, person: float, until: float = 
 
     mon = WholeBodyMonitor(measure, ("head", "right_hand"), LIMITS, params=SsmParameters(reaction_time=T_R))
     limits = Limits((-10.0,), (10.0,), (10.0,), (1000.0,), (1e5,), 1.0)
-    scaler = TimeScaler(_straight(n, d0 + 1.0), limits, P, initial_scale=0.0,
+    scaler = TimeScaler(straight(n, d0 + 1.0), limits, P, initial_scale=0.0,
                         scale_jerk=BRAKING_SCALE_JERK_LIMIT, braking_acceleration=BRAKING_ACCELERATION_FACTOR)
     mon(-P, None)  # (a sample before: the hand's own approach is measured from the first on)
     mon.start_trajectory()
