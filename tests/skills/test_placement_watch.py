@@ -91,9 +91,12 @@ def test_a_left_out_part_waits_in_the_cell_a_deep_leg_is_seated_and_the_run_exit
     assert "the plan is incomplete: 1 leg of the stool have no constraint (2 of 3 parts placed)" in done.stderr
 
 
-def test_an_order_the_cell_cannot_carry_out_is_resorted_within_the_precedences():
+def _chair_ordering(back_parent: str, back_position: tuple[float, float, float]):
+    """A chair plan's parts and constraints (four legs on the seating, the back on
+    ``back_parent``), a layout with the ordering logic only (no cell), and the four turns of the
+    seating upside down about the vertical: (corners, parts, constraints, layout, turns)."""
     from knowledge.demonstrations.productfile import resolve_product
-    from knowledge.plans import Constraint, Dof, Part, Plan
+    from knowledge.plans import Constraint, Dof, Part
     from knowledge.plans.reference import reference_of
     from skills.placement.layout import Layout
 
@@ -101,8 +104,7 @@ def test_an_order_the_cell_cannot_carry_out_is_resorted_within_the_precedences()
     corners = {"/chair/leg1": (0.11, -0.11), "/chair/leg2": (-0.11, 0.11), "/chair/leg3": (-0.11, -0.11),
                "/chair/leg4": (0.11, 0.11)}
     cons = [Constraint(n, "/chair/seating", (x, 0.0, z), (0.0, 1.0, 0.0, 0.0), free_y) for n, (x, z) in corners.items()]
-    # the back on a leg (not the root): it must stay after that leg whatever else moves
-    cons.append(Constraint("/chair/back", "/chair/leg3", (0.0, 0.1, 0.0), (1.0, 0.0, 0.0, 0.0)))
+    cons.append(Constraint("/chair/back", back_parent, back_position, (1.0, 0.0, 0.0, 0.0)))
     parts = (Part("/chair/seating", "seating"),) + tuple(Part(n, "leg") for n in sorted(corners)) + (
         Part("/chair/back", "back"),)
     layout = Layout.__new__(Layout)  # the ordering logic only: no cell
@@ -112,6 +114,14 @@ def test_an_order_the_cell_cannot_carry_out_is_resorted_within_the_precedences()
     turns = [np.array([[math.cos(k * math.pi / 2), -math.sin(k * math.pi / 2), 0.0],
                        [math.sin(k * math.pi / 2), math.cos(k * math.pi / 2), 0.0], [0.0, 0.0, 1.0]]) @ flipped
              for k in range(4)]
+    return corners, parts, cons, layout, turns
+
+
+def test_an_order_the_cell_cannot_carry_out_is_resorted_within_the_precedences():
+    from knowledge.plans import Plan
+
+    # the back on a leg (not the root): it must stay after that leg whatever else moves
+    corners, parts, cons, layout, turns = _chair_ordering("/chair/leg3", (0.0, 0.1, 0.0))
     blocked = 0
     for steps in itertools.permutations(sorted(corners) + ["/chair/back"]):
         if steps.index("/chair/leg3") > steps.index("/chair/back"):
@@ -131,25 +141,9 @@ def test_an_order_the_cell_cannot_carry_out_is_resorted_within_the_precedences()
 def test_the_seating_is_turned_with_the_back_at_a_side_when_reordering_allows():
     """Where only the turns that put the back between the robot and the fixture (or beyond it)
     carry the plan's order out, the steps are reordered at a turn with the back at a side."""
-    from knowledge.demonstrations.productfile import resolve_product
-    from knowledge.plans import Constraint, Dof, Part, Plan
-    from knowledge.plans.reference import reference_of
-    from skills.placement.layout import Layout
+    from knowledge.plans import Plan
 
-    free_y = Dof(rotation_rpy_rad=(0.0, 0.0, -math.pi, math.pi, 0.0, 0.0))
-    corners = {"/chair/leg1": (0.11, -0.11), "/chair/leg2": (-0.11, 0.11), "/chair/leg3": (-0.11, -0.11),
-               "/chair/leg4": (0.11, 0.11)}
-    cons = [Constraint(n, "/chair/seating", (x, 0.0, z), (0.0, 1.0, 0.0, 0.0), free_y) for n, (x, z) in corners.items()]
-    cons.append(Constraint("/chair/back", "/chair/seating", (0.0, 0.0, 0.125), (1.0, 0.0, 0.0, 0.0)))
-    parts = (Part("/chair/seating", "seating"),) + tuple(Part(n, "leg") for n in sorted(corners)) + (
-        Part("/chair/back", "back"),)
-    layout = Layout.__new__(Layout)  # the ordering logic only: no cell
-    layout.reference = reference_of(resolve_product("chair"))
-    layout.geometry = {g.name: g for g in layout.reference.parts}
-    flipped = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]])
-    turns = [np.array([[math.cos(k * math.pi / 2), -math.sin(k * math.pi / 2), 0.0],
-                       [math.sin(k * math.pi / 2), math.cos(k * math.pi / 2), 0.0], [0.0, 0.0, 1.0]]) @ flipped
-             for k in range(4)]
+    corners, parts, cons, layout, turns = _chair_ordering("/chair/seating", (0.0, 0.0, 0.125))
     cases = 0
     for legs in itertools.permutations(sorted(corners)):
         steps = (*legs, "/chair/back")
